@@ -17,7 +17,7 @@ swarm_msgs.codec.DecodeError: Command: not msgpack (FormatError)
 from __future__ import annotations
 
 import math
-from dataclasses import fields
+from dataclasses import MISSING, fields
 from typing import Any, Callable, TypeVar
 
 import msgpack
@@ -229,6 +229,10 @@ SPECS: dict[type, dict[str, Check]] = {
 _NAMES = {cls: cls.__name__ for cls in SPECS}
 _BY_NAME = {cls.__name__: cls for cls in SPECS}
 _FIELD_NAMES = {cls: [f.name for f in fields(cls)] for cls in SPECS}
+_REQUIRED = {
+    cls: [f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING]
+    for cls in SPECS
+}
 
 
 def _plain(v: Any) -> Any:
@@ -279,6 +283,9 @@ def _build(cls: type[T], obj: dict) -> T:
     for fname, chk in spec.items():
         if fname in obj:
             kwargs[fname] = chk(f"{name}.{fname}", obj[fname])
+    missing = [f for f in _REQUIRED[cls] if f not in obj]
+    if missing:
+        raise DecodeError(f"{name}: missing field {missing[0]!r}")
     extra = set(obj) - set(spec) - {"v", "t"}
     if extra:
         raise DecodeError(f"{name}: unknown fields {sorted(map(str, extra))[:5]}")

@@ -1,0 +1,5 @@
+"""`python -m coordinator`."""
+
+from coordinator.node import main
+
+raise SystemExit(main())

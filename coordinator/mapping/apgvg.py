@@ -1,0 +1,109 @@
+"""One APGVG computation from one stage's complex (dissertation §4.2.1, Algorithm 6 line 4).
+
+APGVG^i = ComputeGVG(𝒢^i_rv, {𝒪^i_α}): find the concave corners of 𝒪^i from the robots'
+bearings, segment 𝒪^i between them, run the labelled wavefront (Algorithm 5) and thin the
+result with the redundant-vertex post-check (Fig 4.6). This module only chains the four
+algorithms of :mod:`~coordinator.mapping.corners`, :mod:`~coordinator.mapping.segmentation`,
+:mod:`~coordinator.mapping.wavefront` and :mod:`~coordinator.mapping.redundant`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Hashable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+import networkx as nx
+
+from coordinator.mapping.corners import GAMMA, concave_corners
+from coordinator.mapping.redundant import remove_redundant_vertices
+from coordinator.mapping.segmentation import obstacle_graph, segment_obstacles
+from coordinator.mapping.wavefront import Wavefront, compute_gvg
+
+__all__ = ["StageGVG", "compute_apgvg"]
+
+
+@dataclass(frozen=True)
+class StageGVG:
+    """Everything computed for one stage.
+
+    Attributes
+    ----------
+    vertices : frozenset
+        APGVG^i after the post-check.
+    raw : frozenset
+        𝒱 straight from Algorithm 5.
+    corners : frozenset
+        Concave-corner robots of 𝒪^i.
+    segments : tuple[frozenset, ...]
+        V(𝒪^i_1), …, V(𝒪^i_σ).
+    wavefront : Wavefront
+        Distances and labels.
+    """
+
+    vertices: frozenset[Hashable]
+    raw: frozenset[Hashable]
+    corners: frozenset[Hashable]
+    segments: tuple[frozenset[Hashable], ...]
+    wavefront: Wavefront
+
+
+def compute_apgvg(
+    graph: nx.Graph,
+    obstacle_edges: Iterable[Collection[Hashable]],
+    bearings: Mapping[Hashable, Mapping[Hashable, float]],
+    *,
+    obstacle_vertices: Iterable[Hashable] = (),
+    triangles: Iterable[Collection[Hashable]] | None = None,
+    touch: Mapping[Hashable, Sequence[bool]] | None = None,
+    gamma: float = GAMMA,
+    protected: Collection[Hashable] = (),
+) -> StageGVG:
+    """APGVG of one stage.
+
+    Parameters
+    ----------
+    graph : networkx.Graph
+        𝒢^i_rv, the stage's 1-skeleton.
+    obstacle_edges : Iterable[Collection[Hashable]]
+        1-simplices of 𝒪^i.
+    bearings : Mapping[Hashable, Mapping[Hashable, float]]
+        ``bearings[i][j]``, rad in ``i``'s own frame.
+    obstacle_vertices : Iterable[Hashable]
+        0-simplices of 𝒪^i without an obstacle edge (one-robot obstacle contacts).
+    triangles : Iterable[Collection[Hashable]], optional
+        2-simplices of the stage complex (default: 3-cliques of ``graph``).
+    touch : Mapping[Hashable, Sequence[bool]], optional
+        Touch sectors per robot.
+    gamma : float
+        Corner threshold γ (rad).
+    protected : Collection[Hashable]
+        Robots the post-check must not drop.
+
+    Returns
+    -------
+    StageGVG
+
+    Examples
+    --------
+    A 4-grid strip 5 robots wide between two straight walls: the GVG is the middle row.
+
+    >>> G = nx.grid_2d_graph(6, 5)
+    >>> walls = [((x, 0), (x + 1, 0)) for x in range(5)] + [((x, 4), (x + 1, 4)) for x in range(5)]
+    >>> sorted(compute_apgvg(G, walls, {}).vertices) == [(x, 2) for x in range(6)]
+    True
+    """
+    obstacle_edges = [tuple(e) for e in obstacle_edges]
+    obstacle = obstacle_graph(obstacle_edges, obstacle_vertices)
+    obstacle = obstacle.subgraph(v for v in obstacle if v in graph).copy()
+    corners = concave_corners(bearings, list(obstacle.edges()), touch=touch, gamma=gamma) if bearings else set()
+    segments = segment_obstacles(obstacle, corners)
+    wave = compute_gvg(graph, segments)
+    tri = None if triangles is None else [tuple(t) for t in triangles]
+    kept = remove_redundant_vertices(wave.vertices, graph, tri, wave.g, protected)
+    return StageGVG(
+        frozenset(kept),
+        wave.vertices,
+        frozenset(corners),
+        tuple(frozenset(s) for s in segments),
+        wave,
+    )

@@ -1,0 +1,153 @@
+"""Coordinator process: the dissertation's centralised parts, as a lockstep participant.
+
+Thin glue around a :class:`coordinator.mission.Mission`: for every ``clock`` tick t it
+waits for the Observation of tick t of every robot the clock lists as live (or a
+timeout), calls ``Mission.step``, numbers and publishes the tasks, publishes the
+mission's state under ``coord/<name>`` (best effort), and acknowledges the tick to the
+world with the task sequence numbers and the robots to release. It never receives
+ground truth (and never imports ``world_server``); the map only for pursuit–evasion.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import threading
+import time
+from collections import deque
+from dataclasses import replace
+from typing import Any
+
+from swarm_msgs import Blob, Clock, CoordAck, Observation
+from swarm_runtime.bus import Bus, add_bus_args, bus_config_from_args
+from swarm_runtime.node_common import ROLE_STREAM, StopFlag, add_common_args, rng_for, setup_logging
+from swarm_runtime.scenario import ScenarioError, load_scenario
+
+log = logging.getLogger(__name__)
+
+
+class CoordinatorNode:
+    """Observation mailboxes per tick and the queue of clock ticks."""
+
+    def __init__(self, bus: Bus, robot_ids: list[int]) -> None:
+        self.bus = bus
+        self.ids = set(robot_ids)
+        self.cv = threading.Condition()
+        self.obs: dict[int, dict[int, Observation]] = {}
+        self.clocks: deque[Clock] = deque()
+        self.stopped = False
+        self.seq: dict[int, int] = {}
+        self.last_tick = -1
+
+    def on_obs(self, key: str, o: Observation) -> None:
+        rid = bus_rid(key)
+        if rid != o.robot_id or rid not in self.ids:
+            self.bus.bad.bad(key, "observation for another or unknown robot")
+            return
+        with self.cv:
+            if o.tick <= self.last_tick:
+                return
+            self.obs.setdefault(o.tick, {})[rid] = o
+            self.cv.notify_all()
+
+    def on_clock(self, key: str, c: Clock) -> None:
+        with self.cv:
+            if c.tick > self.last_tick and all(c.tick != q.tick for q in self.clocks):
+                self.clocks.append(c)
+                self.cv.notify_all()
+
+    def on_stop(self, key: str, b: Blob) -> None:
+        with self.cv:
+            self.stopped = True
+            self.cv.notify_all()
+
+
+def bus_rid(key: str) -> int | None:
+    from swarm_msgs import Keys
+
+    return Keys.robot_id_of(key)
+
+
+def run_coordinator(bus: Bus, scenario: dict[str, Any], stop: StopFlag) -> int:
+    from coordinator.missions import make_mission
+
+    ids = list(range(int(scenario["robots"]["count"])))
+    mission = make_mission(scenario["run"]["mission"], scenario, ids,
+                           rng_for(int(scenario["run"]["seed"]), ROLE_STREAM["coordinator"]))
+    node = CoordinatorNode(bus, ids)
+    k = bus.keys
+    bus.subscribe(k.all_obs(), Observation, node.on_obs)
+    bus.subscribe(k.clock(), Clock, node.on_clock)
+    bus.subscribe(k.control("stop"), Blob, node.on_stop)
+    bus.token("coordinator", 0)
+    timeout = float(scenario["run"]["lockstep_timeout"]) * 0.8
+    done = False
+    while not stop:
+        with node.cv:
+            node.cv.wait_for(lambda: node.stopped or bool(stop) or bool(node.clocks), timeout=0.5)
+            if node.stopped:
+                break
+            if not node.clocks:
+                continue
+            clock = node.clocks.popleft()
+            live = set(clock.live)
+            node.cv.wait_for(lambda: node.stopped or live <= set(node.obs.get(clock.tick, {})), timeout=timeout)
+            obs = dict(node.obs.pop(clock.tick, {}))
+            node.last_tick = clock.tick
+            for t in [t for t in node.obs if t <= clock.tick]:
+                del node.obs[t]
+        if done:
+            out_tasks, release, finished, success, progress, publish = [], [], True, True, 1.0, {}
+        else:
+            out = mission.step(clock.tick, clock.time, {r: o for r, o in obs.items() if r in live})
+            out_tasks, release, publish = out.tasks, out.release, out.publish
+            finished, success, progress = out.done, out.success, out.progress
+        seqs: dict[int, int] = {}
+        for t in out_tasks:
+            s = node.seq.get(t.robot_id, 0) + 1
+            node.seq[t.robot_id] = s
+            seqs[t.robot_id] = s
+            bus.put(k.task(t.robot_id), replace(t, seq=s))
+        for name, data in publish.items():
+            bus.put(k.coord(name), Blob(kind=name, tick=clock.tick, data=data), reliable=False)
+        if finished and not done:
+            done = True
+            bus.put(k.coord("summary"), Blob(kind="summary", tick=clock.tick, data=mission.summary()))
+        bus.put(k.coord_ack(), CoordAck(tick=clock.tick, seqs=tuple(sorted(seqs.items())),
+                                        release=tuple(release), done=finished, success=success,
+                                        progress=min(1.0, max(0.0, float(progress)))))
+    if not done:
+        bus.put(k.coord("summary"), Blob(kind="summary", tick=max(0, node.last_tick), data=mission.summary()))
+        time.sleep(0.1)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="swarm coordinator",
+                                description="Optional coordinator: centralised homology, planning and assignment.")
+    add_common_args(p)
+    p.add_argument("--scenario", required=True, help="scenario name or TOML file (resolved)")
+    add_bus_args(p)
+    args = p.parse_args(argv)
+    setup_logging(args.log_level, "coordinator")
+    stop = StopFlag()
+    try:
+        scenario = load_scenario(args.scenario)
+        cfg = bus_config_from_args(args)
+        from coordinator.missions import MISSIONS
+
+        if scenario["run"]["mission"] not in MISSIONS:
+            raise ScenarioError(f"run.mission: unknown mission {scenario['run']['mission']!r} (known: {', '.join(sorted(MISSIONS))})")
+    except (ScenarioError, ValueError) as exc:
+        print(f"swarm coordinator: {exc}", file=sys.stderr)
+        return 2
+    bus = Bus(cfg, args.run)
+    try:
+        return run_coordinator(bus, scenario, stop)
+    finally:
+        bus.close()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,273 @@
+"""Agent side of landmark-based exploration: task execution of dissertation §5.2.4.
+
+Tasks (from ``coordinator.exploration``; bearings in the world frame — the scenario grants
+a compass, §5.2 — with ``params["world_frame"] = 1``):
+
+* ``follow`` — phase 1: go through the observation sequence ``waypoints`` (bearing sets of
+  the bearing lookup table) with the bio-inspired controller (eq. 2.8), skipping ahead as soon
+  as ``n_l = 2`` landmarks of a later target are in view; done ("arrived") when every landmark
+  of ``ids`` (default: of the last waypoint) is in view.
+* ``explore`` — phase 1 with ``waypoints`` until both frontier landmarks ``ids = (a, b)`` are
+  in view, then phase 2: approach the region on the left of a → b (the frontier, see
+  ``coordinator.exploration.frontier``), then a biased random walk that keeps a and b in view,
+  until the frontier is identified (inside the explored polygon on its side: "cleared"), an
+  obstacle is met right after crossing a → b ("obstacle", Fig 5.4a) or the time limit
+  ``params["time_limit"]`` (s) runs out ("timeout").
+* ``walk`` — plain random walk for ``params["duration"]`` s (0: forever); the baseline.
+
+Touching an obstacle slides along it (``controllers.obstacle_slide``). Observations are
+reported only when what they tell the coordinator changes: the landmark set, or which side
+of each landmark pair the robot is on while inside its explored polygon (Algorithm 8 needs
+only set changes; frontier clearing needs the sides) — and on status events.
+
+``info`` keys: ``job`` (the task's ``params["job"]``), ``n_landmarks``, and on completion
+``result`` (one of :data:`RESULTS`). With ``mission.stop_when_blind`` a robot that sees no
+landmark ends its mission (reading note 8, §5.3.2 benchmarking).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+
+from swarm_msgs import BASE_ID, SensorFrame, Task
+
+from ..controllers.bio_inspired import bearing_error, bio_inspired_control, saturate
+from ..controllers.obstacle_slide import obstacle_directions, slide_velocity
+from ..controllers.random_walk import random_walk_step, reflect_heading
+from .base import Action, Behaviour
+
+__all__ = ["ExplorationBehaviour", "RESULTS", "frontier_side", "explored_inside"]
+
+RESULTS: dict[str, float] = {
+    "cleared": 1.0, "obstacle": 2.0, "timeout": 3.0, "arrived": 4.0,
+    "stuck": 5.0, "blind": 6.0, "walked": 7.0,
+}
+"""Result codes in ``info["result"]`` (mirrored by ``coordinator.exploration.mission``)."""
+
+TWO_PI = 2.0 * math.pi
+
+
+def explored_inside(bearings: Mapping[int, float]) -> bool:
+    """Inside the explored polygon: ≥ 3 landmarks and largest bearing gap < π (Fig 5.3)."""
+    th = sorted(b % TWO_PI for b in bearings.values())
+    if len(th) < 3:
+        return False
+    gaps = [th[i + 1] - th[i] for i in range(len(th) - 1)] + [th[0] + TWO_PI - th[-1]]
+    return max(gaps) < math.pi
+
+
+def frontier_side(bearings: Mapping[int, float], a: int, b: int) -> float:
+    """θ_ab = (θ_b − θ_a) mod 2π ∈ [0, 2π); < π on the frontier side (left of a → b)."""
+    return (bearings[b] - bearings[a]) % TWO_PI
+
+
+def _unit(th: float) -> np.ndarray:
+    return np.array([math.cos(th), math.sin(th)])
+
+
+def _norm(v: np.ndarray) -> np.ndarray:
+    n = float(np.hypot(v[0], v[1]))
+    return v / n if n > 1e-12 else np.zeros(2)
+
+
+class ExplorationBehaviour(Behaviour):
+    """Phase 1/phase 2 executor (§5.2.4). Mission parameters (all optional):
+
+    ``turn_sigma`` (rad/√s, 1.0), ``bias_weight`` (1.0), ``side_target`` (rad, π/2: preferred
+    θ_ab inside the frontier region), ``obstacle_window`` (s, 2.0: touch this soon after
+    crossing → obstacle boundary), ``line_eps`` (rad, 0.3: touch with |θ_ab − π| below it →
+    obstacle boundary), ``lost_limit`` (s, 10: phase 1 with no shared landmark → stuck),
+    ``stop_when_blind`` (false).
+    """
+
+    def __init__(self, robot_id: int, config: Mapping[str, Any], rng: np.random.Generator) -> None:
+        super().__init__(robot_id, config, rng)
+        m = dict(config.get("mission", {}) or {})
+        self.max_speed = float((config.get("robots", {}) or {}).get("max_speed", 0.3))
+        self.turn_sigma = float(m.get("turn_sigma", 1.0))
+        self.bias_weight = float(m.get("bias_weight", 1.0))
+        self.side_target = float(m.get("side_target", math.pi / 2))
+        self.obstacle_window = float(m.get("obstacle_window", 2.0))
+        self.line_eps = float(m.get("line_eps", 0.3))
+        self.lost_limit = float(m.get("lost_limit", 10.0))
+        self.stop_when_blind = bool(m.get("stop_when_blind", False))
+        self.heading = float(rng.uniform(-math.pi, math.pi))
+        self._signature: Any = None
+        self._last_status = ""
+        self._blind = False
+        self._reset(None)
+
+    # ------------------------------------------------------------------ tasks
+    def _reset(self, task: Task | None) -> None:
+        self.job = float(task.params.get("job", task.seq)) if task is not None else -1.0
+        self.kind = task.kind if task is not None else "hold"
+        self.waypoints = [dict(w) for w in task.waypoints] if task is not None else []
+        self.goal = set(task.ids) if task is not None else set()
+        ids = tuple(int(i) for i in task.ids) if task is not None else ()
+        self.pair = (ids[0], ids[1]) if len(ids) >= 2 else (-1, -1)
+        self.params = dict(task.params) if task is not None else {}
+        self.wp_i = 0
+        self.phase = {"follow": "follow", "explore": "follow", "walk": "walk"}.get(self.kind, "hold")
+        self.t0 = None  # start of the current phase (sim time)
+        self.t_task = None
+        self.t_cross = -math.inf
+        self.was_left: bool | None = None
+        self.memory: dict[int, float] = {}
+        self.lost_since: float | None = None
+        self.result: str | None = None
+
+    def on_task(self, task: Task) -> None:
+        super().on_task(task)
+        self._reset(task)
+
+    # ------------------------------------------------------------------ step
+    def step(self, frame: SensorFrame, dt: float) -> Action:
+        if not frame.deployed:
+            return Action(status="depot", info={"job": self.job})
+        comp = frame.compass if frame.compass is not None else 0.0
+        world = {lid: (b + comp + math.pi) % TWO_PI - math.pi for lid, b in frame.landmarks}
+        t = frame.time
+        if self.t_task is None:
+            self.t_task = t
+        if self.t0 is None:
+            self.t0 = t
+        if self.stop_when_blind and not world:
+            self._blind = True
+        u = np.zeros(2)
+        if self._blind:
+            status = "done"
+            self.result = self.result or "blind"
+        elif self.result is not None or self.phase == "hold":
+            status = "done" if self.result is not None else "idle"
+        elif self.phase == "walk":
+            u = self._walk(world, frame, dt, t)
+            status = "exploring" if self.result is None else "done"
+        elif self.phase == "follow":
+            u = self._follow(world, t)
+            status = "moving" if self.result is None else "done"
+        else:  # phase 2
+            u = self._explore(world, frame, dt, t)
+            status = "exploring" if self.result is None else "done"
+        if self.result is not None:
+            u = np.zeros(2)
+        v_world = saturate(u, self.max_speed) if self.phase == "follow" else u * self.max_speed
+        c, s = math.cos(-comp), math.sin(-comp)
+        vx, vy = c * v_world[0] - s * v_world[1], s * v_world[0] + c * v_world[1]
+        contacts = self._contacts(frame)
+        if contacts:
+            vx, vy = slide_velocity((vx, vy), contacts)
+        info: dict[str, float] = {"job": self.job, "n_landmarks": float(len(world))}
+        if self.result is not None:
+            info["result"] = RESULTS[self.result]
+        sig = self._observation_signature(world)
+        report = sig != self._signature or status != self._last_status
+        self._signature, self._last_status = sig, status
+        return Action(vx=float(vx), vy=float(vy), status=status, info=info, report=report)
+
+    # ------------------------------------------------------------------ helpers
+    @staticmethod
+    def _contacts(frame: SensorFrame) -> list[float]:
+        robots = [b for j, b in frame.neighbours if j != BASE_ID]
+        return obstacle_directions(frame.touch, robots)
+
+    @staticmethod
+    def _observation_signature(world: Mapping[int, float]) -> Any:
+        ids = frozenset(world)
+        if not explored_inside(world):
+            return (ids, False)
+        srt = sorted(world)
+        sides = tuple((world[b] - world[a]) % TWO_PI < math.pi for i, a in enumerate(srt) for b in srt[i + 1 :])
+        return (ids, True, sides)
+
+    def _world_contacts(self, frame: SensorFrame) -> list[float]:
+        comp = frame.compass if frame.compass is not None else 0.0
+        return [c + comp for c in self._contacts(frame)]
+
+    def _walk(self, world: Mapping[int, float], frame: SensorFrame, dt: float, t: float) -> np.ndarray:
+        duration = float(self.params.get("duration", 0.0))
+        if duration > 0 and t - (self.t0 or t) >= duration:
+            self.result = "walked"
+            return np.zeros(2)
+        for c in self._world_contacts(frame):
+            self.heading = reflect_heading(self.heading, c)
+        self.heading, d = random_walk_step(self.heading, self.rng, dt, self.turn_sigma)
+        return d
+
+    def _follow(self, world: Mapping[int, float], t: float) -> np.ndarray:
+        vis = set(world)
+        goal = self.goal if self.goal else (set(self.waypoints[-1]) if self.waypoints else set())
+        if self.kind == "explore" and len(self.goal) == 2:
+            if self.goal <= vis:
+                self.phase, self.t0 = "explore", t
+                return np.zeros(2)
+        elif goal and goal <= vis:
+            self.result = "arrived"
+            return np.zeros(2)
+        if not self.waypoints:
+            if self.kind == "explore":  # no guidance: search for the pair right away
+                self.phase, self.t0 = "explore", t
+                return np.zeros(2)
+            self.result = "stuck"
+            return np.zeros(2)
+        for k in range(len(self.waypoints) - 1, self.wp_i, -1):
+            need = min(2, len(self.waypoints[k]))
+            if len(vis & self.waypoints[k].keys()) >= need:
+                self.wp_i = k
+                break
+        target = self.waypoints[self.wp_i]
+        follow_time = float(self.params.get("follow_time", 0.0))
+        if follow_time > 0 and t - (self.t_task or t) > follow_time:
+            self.result = "stuck"
+            return np.zeros(2)
+        if not vis & target.keys():
+            self.lost_since = t if self.lost_since is None else self.lost_since
+            if t - self.lost_since > self.lost_limit:
+                self.result = "stuck"
+            return np.zeros(2)
+        self.lost_since = None
+        last = self.wp_i == len(self.waypoints) - 1
+        if last and self.kind == "follow" and bearing_error(world, target) < 0.05 and target.keys() <= vis:
+            self.result = "arrived"
+            return np.zeros(2)
+        return bio_inspired_control(world, target)
+
+    def _explore(self, world: Mapping[int, float], frame: SensorFrame, dt: float, t: float) -> np.ndarray:
+        a, b = self.pair
+        limit = float(self.params.get("time_limit", 60.0))
+        if t - (self.t0 or t) > limit:
+            self.result = "timeout"
+            return np.zeros(2)
+        for lid in (a, b):
+            if lid in world:
+                self.memory[lid] = world[lid]
+        contacts = self._world_contacts(frame)
+        if a in world and b in world:
+            th = frontier_side(world, a, b)
+            left = th < math.pi
+            if left and explored_inside(world):
+                self.result = "cleared"
+                return np.zeros(2)
+            if left and self.was_left is False:
+                self.t_cross = t
+            self.was_left = left
+            if contacts and (t - self.t_cross <= self.obstacle_window or abs(th - math.pi) < self.line_eps):
+                self.result = "obstacle"
+                return np.zeros(2)
+            ua, ub = _unit(world[a]), _unit(world[b])
+            towards = _norm(ua + ub)
+            if not left:  # approach the segment and cross it onto the left of a -> b
+                nrm = _norm(ub - ua)
+                return _norm(towards + np.array([-nrm[1], nrm[0]]))
+            for c in contacts:
+                self.heading = reflect_heading(self.heading, c)
+            bias = -(th - self.side_target) * towards
+            self.heading, d = random_walk_step(self.heading, self.rng, dt, self.turn_sigma, bias, self.bias_weight)
+            return d
+        known = [self.memory[lid] for lid in (a, b) if lid in self.memory]
+        if known:  # steer back towards where the pair was last seen
+            return _norm(sum((_unit(x) for x in known), np.zeros(2)))
+        self.heading, d = random_walk_step(self.heading, self.rng, dt, self.turn_sigma)
+        return d

@@ -19,7 +19,7 @@ from collections import deque
 from dataclasses import replace
 from typing import Any
 
-from swarm_msgs import Blob, Clock, CoordAck, Observation
+from swarm_msgs import Blob, Clock, CoordAck, Observation, encode
 from swarm_runtime.bus import Bus, add_bus_args, bus_config_from_args
 from swarm_runtime.node_common import ROLE_STREAM, StopFlag, add_common_args, rng_for, setup_logging
 from swarm_runtime.scenario import ScenarioError, load_scenario
@@ -39,6 +39,7 @@ class CoordinatorNode:
         self.stopped = False
         self.seq: dict[int, int] = {}
         self.last_tick = -1
+        self.agent_bad: dict[int, int] = {}
 
     def on_obs(self, key: str, o: Observation) -> None:
         rid = bus_rid(key)
@@ -49,6 +50,7 @@ class CoordinatorNode:
             if o.tick <= self.last_tick:
                 return
             self.obs.setdefault(o.tick, {})[rid] = o
+            self.agent_bad[rid] = int(o.info.get("bad_samples", 0))
             self.cv.notify_all()
 
     def on_clock(self, key: str, c: Clock) -> None:
@@ -80,6 +82,8 @@ def run_coordinator(bus: Bus, scenario: dict[str, Any], stop: StopFlag) -> int:
     bus.subscribe(k.all_obs(), Observation, node.on_obs)
     bus.subscribe(k.clock(), Clock, node.on_clock)
     bus.subscribe(k.control("stop"), Blob, node.on_stop)
+    bus.queryable(k.coord_summary(), lambda _: encode(Blob(kind="summary", tick=max(0, node.last_tick),
+                                                           data=_summary(mission, node))))
     bus.token("coordinator", 0)
     timeout = float(scenario["run"]["lockstep_timeout"]) * 0.8
     done = False
@@ -113,14 +117,20 @@ def run_coordinator(bus: Bus, scenario: dict[str, Any], stop: StopFlag) -> int:
             bus.put(k.coord(name), Blob(kind=name, tick=clock.tick, data=data), reliable=False)
         if finished and not done:
             done = True
-            bus.put(k.coord("summary"), Blob(kind="summary", tick=clock.tick, data=mission.summary()))
+            bus.put(k.coord("summary"), Blob(kind="summary", tick=clock.tick, data=_summary(mission, node)))
         bus.put(k.coord_ack(), CoordAck(tick=clock.tick, seqs=tuple(sorted(seqs.items())),
                                         release=tuple(release), done=finished, success=success,
                                         progress=min(1.0, max(0.0, float(progress)))))
     if not done:
-        bus.put(k.coord("summary"), Blob(kind="summary", tick=max(0, node.last_tick), data=mission.summary()))
+        bus.put(k.coord("summary"), Blob(kind="summary", tick=max(0, node.last_tick), data=_summary(mission, node)))
         time.sleep(0.1)
     return 0
+
+
+def _summary(mission: Any, node: CoordinatorNode) -> dict[str, Any]:
+    """The mission's summary plus the malformed-sample counts of the coordinator and agents."""
+    return {**mission.summary(), "bad_samples": node.bus.bad.total,
+            "agent_bad_samples": int(sum(node.agent_bad.values()))}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -122,6 +122,7 @@ def run_agent(bus: Bus, rid: int, config: dict[str, Any], stop: StopFlag) -> int
         if with_coord:
             info = dict(act.info)
             info["report"] = 1.0 if act.report else 0.0
+            info["bad_samples"] = float(bus.bad.total)
             bus.put(k.obs(rid), Observation(
                 robot_id=rid, tick=frame.tick, neighbours=frame.neighbours, touch=frame.touch,
                 landmarks=frame.landmarks, status=act.status, task_seq=applied,

@@ -12,8 +12,8 @@ How each map was rebuilt:
                      hexagonal packing with spacing r_v = 1 m needs 67.45 / (√3/2) ≈ 78 robots,
                      the caption's figure. Source near the middle of the right short wall
                      ("robots deployed from the source on the right").
-``structured``       Fig 3.11: 10 m × 8.7 m with four rectangular obstacles; free area
-                     71.45 m² ≈ 82 robots in the ideal tessellation (the caption's 82).
+``structured``       Fig 3.11: 10 m × 8.65 m with four rectangular obstacles; free area
+                     70.95 m² ≈ 82 robots in the ideal tessellation (the caption's 82).
 ``simple-entrance``  Fig 4.9: a 15 m × 12 m room with three obstacles and a 2 m wide entrance
                      corridor at the top where robots come in; free area ≈ 164 m², about 190
                      hexagonal robots (the text: ~259 deployments to cover, 100 robots build
@@ -97,7 +97,7 @@ def structured() -> WorldMap:
         _rect(1.5, 1.2, 3.0, 3.7),
         _rect(6.0, 4.8, 7.5, 7.0),
     )
-    return WorldMap("structured", _rect(0, 0, 10.0, 8.7), holes, _spots((9.7, 4.35), (9.9, 4.35)))
+    return WorldMap("structured", _rect(0, 0, 10.0, 8.65), holes, _spots((9.7, 4.3), (9.9, 4.3)))
 
 
 def simple_entrance() -> WorldMap:
@@ -138,52 +138,95 @@ def random_rect(
     seed: int = 0,
     width: float = 6.4,
     height: float = 4.0,
-    gap: float = 0.3,
+    gap: float = 0.2,
 ) -> WorldMap:
     """Random rectangular obstacles of the §5.3.2 benchmark (dissertation §5.3.2, Fig 5.14).
+
+    Obstacle sizes are drawn until their total area reaches ``o`` of the rectangle, then placed
+    largest first at uniformly random positions that keep ``gap`` from the walls, from the
+    other obstacles and 0.8 m from the source; sizes that find no place are redrawn (up to
+    20 rounds). Obstacles never touch, so the free space is connected and has one hole per
+    obstacle.
 
     Parameters
     ----------
     d : float
-        Average obstacle diameter (diagonal) in metres; each obstacle's is d·U(0.75, 1.25).
+        Average obstacle diameter (diagonal) in metres; each obstacle's is d·U(0.75, 1.25) with
+        aspect ratio log-uniform in [1/2, 2].
     o : float
-        Target ratio of occupied area to the whole rectangle, in (0, 0.7).
+        Target ratio of occupied area to the whole rectangle, in [0, 0.7).
     seed : int
         Seed of the generator.
     width, height : float
         Size of the environment in metres (6.4 × 4, the 640 × 400 px maps).
     gap : float
-        Minimum free gap in metres between obstacles and to the walls (keeps W connected).
+        Minimum free gap in metres between obstacles and to the walls.
     """
     _positive("random-rect", d=d, width=width, height=height, gap=gap)
     if not 0.0 <= o < 0.7:
         raise MapError(f"map 'random-rect': parameter o={o!r} must be in [0, 0.7)")
     rng = np.random.default_rng(int(seed))
-    source, base = (0.3, height / 2), (0.1, height / 2)
-    keep_out = shapely.Point(source).buffer(0.8)
+    sx, sy = 0.3, height / 2
     target = o * width * height
-    placed: list[Polygon] = []
-    occupied, attempts = 0.0, 0
-    while occupied < target and attempts < 20000:
-        attempts += 1
-        diag = d * rng.uniform(0.75, 1.25)
-        aspect = math.exp(rng.uniform(math.log(0.5), math.log(2.0)))
-        w = diag * aspect / math.sqrt(1 + aspect * aspect)
-        h = diag / math.sqrt(1 + aspect * aspect)
-        if w + 2 * gap >= width or h + 2 * gap >= height:
-            continue
-        x0 = rng.uniform(gap, width - gap - w)
-        y0 = rng.uniform(gap, height - gap - h)
-        cand = box(x0, y0, x0 + w, y0 + h)
-        grown = cand.buffer(gap, join_style="mitre")
-        if grown.intersects(keep_out) or any(grown.intersects(p) for p in placed):
-            continue
-        placed.append(cand)
-        occupied += cand.area
+    placed = np.zeros((0, 4))
+    occupied = 0.0
+    for _ in range(20):
+        sizes: list[tuple[float, float]] = []
+        total = 0.0
+        while occupied + total < target:
+            diag = d * rng.uniform(0.75, 1.25)
+            aspect = math.exp(rng.uniform(math.log(0.5), math.log(2.0)))
+            w, h = diag * aspect / math.sqrt(1 + aspect * aspect), diag / math.sqrt(1 + aspect * aspect)
+            sizes.append((w, h))
+            total += w * h
+        if not sizes:
+            break
+        for w, h in sorted(sizes, key=lambda s: -s[0] * s[1]):
+            placed, area = _place_rect(rng, placed, w, h, width, height, gap, (sx, sy))
+            occupied += area
+            if occupied >= target:
+                break
     if occupied < target:
         logger.warning("random-rect: reached occupied ratio %.3f of %.3f", occupied / (width * height), o)
-    holes = tuple(tuple(p.exterior.coords)[:-1] for p in placed)
-    return WorldMap("random-rect", _rect(0, 0, width, height), holes, _spots(source, base))
+    holes = tuple(_rect(*map(float, r)) for r in placed)
+    return WorldMap("random-rect", _rect(0, 0, width, height), holes, _spots((sx, sy), (0.1, sy)))
+
+
+def _place_rect(
+    rng: np.random.Generator,
+    placed: np.ndarray,
+    w: float,
+    h: float,
+    width: float,
+    height: float,
+    gap: float,
+    source: Point,
+    tries: int = 4000,
+) -> tuple[np.ndarray, float]:
+    """Try ``tries`` random positions of a w × h box at once; return the boxes and area added."""
+    swap = rng.random(tries) < 0.5
+    ww, hh = np.where(swap, h, w), np.where(swap, w, h)
+    ok = (ww + 2 * gap < width) & (hh + 2 * gap < height)
+    x0 = gap + rng.random(tries) * np.maximum(width - 2 * gap - ww, 0.0)
+    y0 = gap + rng.random(tries) * np.maximum(height - 2 * gap - hh, 0.0)
+    x1, y1 = x0 + ww, y0 + hh
+    dx = np.maximum(np.maximum(x0 - source[0], source[0] - x1), 0.0)
+    dy = np.maximum(np.maximum(y0 - source[1], source[1] - y1), 0.0)
+    ok &= np.hypot(dx, dy) > 0.8
+    if len(placed):
+        p = placed[None, :, :]
+        overlap = (
+            (x0[:, None] < p[..., 2] + gap)
+            & (p[..., 0] < x1[:, None] + gap)
+            & (y0[:, None] < p[..., 3] + gap)
+            & (p[..., 1] < y1[:, None] + gap)
+        )
+        ok &= ~overlap.any(axis=1)
+    idx = np.flatnonzero(ok)
+    if len(idx) == 0:
+        return placed, 0.0
+    i = int(idx[0])
+    return np.vstack([placed, [x0[i], y0[i], x1[i], y1[i]]]), float(ww[i] * hh[i])
 
 
 def pe_tree(k: int = 2, w: float = 1.0, length: float = 4.0, spacing: float = 3.0) -> WorldMap:
@@ -274,7 +317,7 @@ def quick_loop() -> WorldMap:
 
 CATALOGUE: dict[str, tuple[Factory, str]] = {
     "open-rect": (open_rect, "obstacle-free 9.5 m x 7.1 m rectangle, ~78 robots hexagonal (Fig 3.10)"),
-    "structured": (structured, "10 m x 8.7 m with 4 rectangular obstacles, ~82 robots (Fig 3.11)"),
+    "structured": (structured, "10 m x 8.65 m with 4 rectangular obstacles, ~82 robots (Fig 3.11)"),
     "simple-entrance": (simple_entrance, "15 m x 12 m room, 3 obstacles, entrance at the top (Fig 4.9)"),
     "office": (office, "30 m x 16 m office: 10 rooms, doors, corridor loop, 3 obstacles (Fig 4.10)"),
     "random-rect": (random_rect, "6.4 m x 4 m random rectangles; params d, o, seed (sec 5.3.2)"),

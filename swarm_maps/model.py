@@ -27,13 +27,14 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 import shapely
+import shapely.ops
 from numpy.typing import ArrayLike, NDArray
 from shapely.geometry import Polygon
 from shapely.validation import explain_validity
 
 from swarm_maps.errors import MapError
 
-__all__ = ["WorldMap", "Point", "Ring", "ring_of"]
+__all__ = ["WorldMap", "Point", "Ring", "ring_of", "base_spot"]
 
 logger = logging.getLogger(__name__)
 
@@ -48,7 +49,7 @@ def ring_of(points: Iterable[Sequence[float]], what: str) -> Ring:
     ------
     MapError
         When a vertex is not a finite (x, y) pair or the ring has fewer than 3 distinct
-        vertices or no area ("open" polygon).
+        vertices or all its vertices are collinear ("open" polygon).
     """
     out: list[Point] = []
     for k, p in enumerate(points):
@@ -65,9 +66,10 @@ def ring_of(points: Iterable[Sequence[float]], what: str) -> Ring:
         out.append((x, y))
     if len(out) > 1 and out[0] == out[-1]:
         out.pop()
-    if len(set(out)) < 3 or abs(_signed_area(out)) <= 1e-12:
+    arr = np.asarray(out, dtype=float).reshape(-1, 2)
+    if len(set(out)) < 3 or np.linalg.matrix_rank(arr - arr[0], tol=1e-12) < 2:
         raise MapError(
-            f"{what} is open or degenerate ({len(set(out))} distinct vertices, zero area); "
+            f"{what} is open or degenerate ({len(set(out))} distinct vertices, no area); "
             "give at least 3 non-collinear vertices [x, y]"
         )
     return tuple(out)
@@ -230,3 +232,25 @@ class WorldMap:
             tuple(tuple(r.coords) for r in polygon.interiors),
             {k: (float(v[0]), float(v[1])) for k, v in spots.items()},
         )
+
+
+def base_spot(world_map: WorldMap, source: str = "source") -> Point:
+    """Where the base beacon stands (dissertation §3.3): the ``"base"`` spot if the map has one.
+
+    Otherwise just behind the source towards the nearest wall: 0.1 m off the wall when the wall
+    is within 0.6 m of the source, else 0.3 m from the source towards it. The result is always
+    in free space.
+    """
+    if "base" in world_map.spots:
+        return world_map.spots["base"]
+    s = np.asarray(world_map.spots[source], dtype=float)
+    q = shapely.ops.nearest_points(world_map.polygon.boundary, shapely.Point(s))[0]
+    qv = np.array([q.x, q.y])
+    d = float(np.linalg.norm(s - qv))
+    if d <= 1e-9:
+        return (float(s[0]), float(s[1]))
+    u = (qv - s) / d
+    b = qv - 0.1 * u if d <= 0.6 else s + 0.3 * u
+    if not world_map.contains(b[None, :])[0]:
+        b = s
+    return (float(b[0]), float(b[1]))

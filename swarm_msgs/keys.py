@@ -83,7 +83,11 @@ class Keys:
 
     def coord_ack(self) -> str:
         """Coordinator -> world: done with tick t (lockstep participant)."""
-        return f"{self.prefix}/coord/ack"
+        return f"{self.prefix}/ctl/ack"
+
+    def coord_summary(self) -> str:
+        """Queryable of the coordinator: its mission summary (the world asks at the end)."""
+        return f"{self.prefix}/ctl/summary"
 
     def coord_all(self) -> str:
         return f"{self.prefix}/coord/**"

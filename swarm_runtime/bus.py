@@ -70,6 +70,13 @@ class BusConfig:
         Username/password authentication (``--secure``); empty for none.
     extra : dict
         Any other Zenoh config key → JSON value (e.g. TLS file paths, ACL).
+    config_file : str
+        A JSON Zenoh config fragment (``--zenoh-config``; nested like ``zenohd``'s file)
+        applied over the defaults; endpoints and mode given here win over the file's.
+        ``swarm run --secure`` writes one per process (credentials, TLS, ACL).
+    fault : str
+        In-process network fault switch (``--net-fault``), see
+        :func:`swarm_runtime.netem.parse_fault`; empty for none.
     """
 
     mode: str = "client"
@@ -79,6 +86,8 @@ class BusConfig:
     user: str = ""
     password: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+    config_file: str = ""
+    fault: str = ""
 
     def to_args(self) -> list[str]:
         """Command-line flags that reproduce this config in a child process."""
@@ -91,7 +100,34 @@ class BusConfig:
             args += ["--zenoh-user", self.user, "--zenoh-password", self.password]
         for k, v in self.extra.items():
             args += ["--zenoh-cfg", f"{k}={json.dumps(v)}"]
+        if self.config_file:
+            args += ["--zenoh-config", self.config_file]
+        if self.fault:
+            args += ["--net-fault", self.fault]
         return args
+
+
+def config_file_entries(path: str) -> list[tuple[str, Any]]:
+    """Leaf ``(key/path, value)`` pairs of a JSON Zenoh config file (raises ValueError)."""
+    try:
+        data = json.loads(open(path).read())
+    except OSError as exc:
+        raise ValueError(f"--zenoh-config {path}: cannot read it ({exc.strerror})") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"--zenoh-config {path}: not JSON ({exc.msg}, line {exc.lineno})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"--zenoh-config {path}: expected a JSON object")
+    out: list[tuple[str, Any]] = []
+
+    def walk(prefix: str, node: Any) -> None:
+        if isinstance(node, dict) and prefix != "access_control":
+            for k, v in node.items():
+                walk(f"{prefix}/{k}" if prefix else str(k), v)
+        else:
+            out.append((prefix, node))
+
+    walk("", data)
+    return out
 
 
 def zenoh_config(cfg: BusConfig) -> Any:
@@ -114,6 +150,14 @@ def zenoh_config(cfg: BusConfig) -> Any:
             "connect/retry",
             '{"period_init_ms": 100, "period_max_ms": 1000, "period_increase_factor": 2}',
         )
+    if cfg.config_file:
+        cli = {"mode"} | ({"listen/endpoints"} if cfg.listen else set()) | ({"connect/endpoints"} if cfg.connect else set())
+        for k, v in config_file_entries(cfg.config_file):
+            if k not in cli:
+                try:
+                    c.insert_json5(k, json.dumps(v))
+                except Exception as exc:  # zenoh rejects unknown keys and bad values
+                    raise ValueError(f"--zenoh-config {cfg.config_file}: {k}: {exc}") from None
     if cfg.user:
         c.insert_json5(
             "transport/auth/usrpwd",
@@ -171,6 +215,11 @@ class Bus:
         self.keys = Keys(run)
         self.bad = BadSampleCounter()
         self.session = zenoh.open(zenoh_config(cfg))
+        self.faults: Any = None
+        if cfg.fault:
+            from swarm_runtime.netem import FaultInjector, parse_fault
+
+            self.faults = FaultInjector(parse_fault(cfg.fault))
         self._pubs: dict[str, Any] = {}
         self._decls: list[Any] = []
         self._lock = threading.Lock()
@@ -195,11 +244,15 @@ class Bus:
                 )
                 if len(self._pubs) < 4096:
                     self._pubs[key] = pub
-        pub.put(encode(msg))
+        payload = encode(msg)
+        if self.faults is not None:
+            self.faults.outgoing(key, reliable, lambda: pub.put(payload))
+            return
+        pub.put(payload)
 
     def put_raw(self, key: str, payload: bytes) -> None:
-        """Publish raw bytes (tests of malformed input only)."""
-        self.session.put(key, payload)
+        """Publish raw bytes, reliably (tests of malformed input only)."""
+        self.session.put(key, payload, congestion_control=self._zenoh.CongestionControl.BLOCK)
 
     # ----------------------------------------------------------------- subscribing
     def subscribe(self, key: str, cls: type[T], handler: Callable[[str, T], None]) -> Any:
@@ -211,6 +264,12 @@ class Bus:
         """
 
         def cb(sample: Any) -> None:
+            k = str(sample.key_expr)
+            if self.faults is not None and not self.faults.incoming(k, lambda: cb_now(sample)):
+                return
+            cb_now(sample)
+
+        def cb_now(sample: Any) -> None:
             k = str(sample.key_expr)
             try:
                 msg = decode(sample.payload.to_bytes(), cls)
@@ -285,6 +344,8 @@ class Bus:
         if self.closed:
             return
         self.closed = True
+        if self.faults is not None:
+            self.faults.close()
         for d in reversed(self._decls):
             try:
                 d.undeclare()
@@ -313,6 +374,10 @@ def add_bus_args(parser: Any) -> None:
     g.add_argument("--zenoh-password", default="", help="password for usrpwd authentication")
     g.add_argument("--zenoh-cfg", action="append", default=[], metavar="KEY=JSON",
                    help="extra zenoh config entry, e.g. transport/link/tls/root_ca_certificate=\"ca.pem\"")
+    g.add_argument("--zenoh-config", default="", metavar="FILE",
+                   help="JSON zenoh config file applied over the defaults (credentials, TLS, ACL)")
+    g.add_argument("--net-fault", default="", metavar="SPEC",
+                   help="in-process network faults on this process's links, e.g. loss=0.1,delay=0.1,jitter=0.02,seed=1")
 
 
 def bus_config_from_args(args: Any, mode: str = "client") -> BusConfig:
@@ -326,8 +391,14 @@ def bus_config_from_args(args: Any, mode: str = "client") -> BusConfig:
         except json.JSONDecodeError as exc:
             raise ValueError(f"--zenoh-cfg {k}: value is not JSON ({exc.msg})") from None
     connect = list(args.connect) or ([] if mode == "router" else ["tcp/127.0.0.1:7447"])
+    fault = getattr(args, "net_fault", "") or ""
+    if fault:
+        from swarm_runtime.netem import parse_fault
+
+        parse_fault(fault)  # raises ValueError naming the bad field
     return BusConfig(mode=mode, connect=connect, listen=list(getattr(args, "listen", []) or []),
-                     user=args.zenoh_user, password=args.zenoh_password, extra=extra)
+                     user=args.zenoh_user, password=args.zenoh_password, extra=extra,
+                     config_file=getattr(args, "zenoh_config", "") or "", fault=fault)
 
 
 def iter_chunks(items: Iterable[T], n: int) -> Iterable[list[T]]:

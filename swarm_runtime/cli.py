@@ -78,6 +78,12 @@ def run_main(argv: list[str]) -> int:
     p.add_argument("--log-agents", action="store_true", help="agents log at INFO into logs/agents.log")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--log-level", default="WARNING")
+    sec = p.add_argument_group("security and faults (docker/README.md)")
+    sec.add_argument("--secure", action="store_true",
+                     help="per-run passwords and a default-deny access-control list on the router")
+    sec.add_argument("--tls", action="store_true", help="with --secure: mutual TLS on every link (per-run CA)")
+    sec.add_argument("--net-fault", default="", metavar="SPEC",
+                     help="hurt the agents' links in-process, e.g. loss=0.1,delay=0.1,jitter=0.02,seed=1,partition=10:30")
     args = p.parse_args(argv)
     setup_logging(args.log_level, "launcher")
     try:
@@ -96,13 +102,22 @@ def run_main(argv: list[str]) -> int:
         if args.run_id and not valid_run_id(args.run_id):
             raise ValueError(f"--run-id {args.run_id!r}: use letters, digits, '_' and '-' only")
         _check_runnable(scenario)
+        if args.tls and not args.secure:
+            raise ValueError("--tls: needs --secure")
+        if args.secure and args.router:
+            raise ValueError("--secure: starts its own router with the run's credentials; drop --router")
+        if args.net_fault:
+            from swarm_runtime.netem import parse_fault
+
+            parse_fault(args.net_fault)
     except (ScenarioError, ValueError) as exc:
         print(f"swarm run: {exc}", file=sys.stderr)
         return 2
     stop = StopFlag()
     opts = RunOptions(scenario=scenario, out_root=Path(args.out), run_id=args.run_id, router=args.router,
                       coordinator=not args.no_coordinator, viewer=args.viewer, record=not args.no_record,
-                      log_agents=args.log_agents, progress=not args.quiet, bus_extra=BusConfig())
+                      log_agents=args.log_agents, progress=not args.quiet, bus_extra=BusConfig(),
+                      secure=args.secure, tls=args.tls, agent_fault=args.net_fault)
     return launch(opts, stop)
 
 

@@ -55,6 +55,9 @@ class RunOptions:
     log_agents: bool = False
     progress: bool = True
     bus_extra: BusConfig = field(default_factory=BusConfig)
+    secure: bool = False
+    tls: bool = False
+    agent_fault: str = ""
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -104,6 +107,16 @@ def launch(opts: RunOptions, stop: Any) -> int:
     scen_path = out / "scenario.toml"
     _write_atomic(scen_path, dump_toml(sc))
     endpoint = opts.router or f"tcp/127.0.0.1:{free_port()}"
+    sec = None
+    if opts.secure:  # per-run credentials, ACL and (with tls) certificates: swarm_runtime.security
+        from swarm_runtime.security import generate_secrets
+
+        sec = generate_secrets(out / "secrets", run_id, range(int(sc["robots"]["count"])), tls=opts.tls)
+        endpoint = opts.router or sec.endpoint("127.0.0.1", free_port())
+
+    def role_args(ident: str) -> list[str]:
+        return ["--zenoh-config", str(sec.config_for(ident))] if sec is not None else []
+
     env = dict(os.environ)
     env.setdefault("ZENOH_RUNTIME", DEFAULT_RUNTIME)
     os.environ.setdefault("ZENOH_RUNTIME", DEFAULT_RUNTIME)
@@ -120,9 +133,11 @@ def launch(opts: RunOptions, stop: Any) -> int:
     try:
         if not opts.router:
             children.append(spawn_subprocess("router", [py, "-m", "swarm_runtime", "router", "--listen", endpoint,
-                                                        "--run", run_id] + _extra_args(opts.bus_extra, router=True),
+                                                        "--run", run_id] + _extra_args(opts.bus_extra, router=True)
+                                             + role_args("router"),
                                              env, str(logs / "router.log")))
         world_argv = [py, "-m", "world_server", "--run", run_id, "--scenario", str(scen_path), "--out", str(out)] + bus_args
+        world_argv += role_args("world")
         if not with_coord:
             world_argv.append("--no-coordinator")
         if opts.viewer:
@@ -132,7 +147,8 @@ def launch(opts: RunOptions, stop: Any) -> int:
         children.append(spawn_subprocess("world", world_argv, env, str(logs / "world.log")))
         if with_coord:
             children.append(spawn_subprocess("coordinator", [py, "-m", "coordinator", "--run", run_id,
-                                                             "--scenario", str(scen_path)] + bus_args,
+                                                             "--scenario", str(scen_path)] + bus_args
+                                             + role_args("coordinator"),
                                              env, str(logs / "coordinator.log")))
         from swarm_agents.behaviours import BEHAVIOURS
 
@@ -147,11 +163,14 @@ def launch(opts: RunOptions, stop: Any) -> int:
                 break
             children.append(server.start(f"agent-{i}", "swarm_agents.node:main",
                                          ["--run", run_id, "--robot-id", str(i), "--log-level",
-                                          "INFO" if opts.log_agents else "WARNING"] + bus_args, agent_log))
+                                          "INFO" if opts.log_agents else "WARNING"] + bus_args
+                                         + role_args(f"robot-{i}")
+                                         + (["--net-fault", opts.agent_fault] if opts.agent_fault else []), agent_log))
         started_s = time.monotonic() - t_start
         _write_atomic(out / "pids.json", json.dumps({c.name: c.pid for c in children}))
         bus = Bus(BusConfig(mode="client", connect=[endpoint], user=opts.bus_extra.user,
-                            password=opts.bus_extra.password, extra=opts.bus_extra.extra), run_id)
+                            password=opts.bus_extra.password, extra=opts.bus_extra.extra,
+                            config_file=str(sec.config_for("launcher")) if sec is not None else ""), run_id)
         bus.subscribe(bus.keys.truth("progress"), Blob, lambda k, b: progress.update(b.data))
         world = next(c for c in children if c.name == "world")
         critical = [c for c in children if c.name in ("router", "coordinator")]
@@ -159,7 +178,8 @@ def launch(opts: RunOptions, stop: Any) -> int:
         while not stop:
             if world.poll() is not None:
                 break
-            dead = [c.name for c in critical if c.poll() is not None]
+            # a clean exit (0) after the world's stop message is normal; anything else is a crash
+            dead = [c.name for c in critical if c.poll() not in (None, 0)]
             if dead:
                 log.error("%s exited early; stopping the run", ", ".join(dead))
                 crashed += dead

@@ -17,6 +17,7 @@ Per mission:
 
 from __future__ import annotations
 
+import hashlib
 import logging
 from pathlib import Path
 from typing import Any, Mapping
@@ -76,6 +77,7 @@ class Judge:
         frames = world.frames()
         out: dict[str, Any] = {"mission": self.mission, "ok": True}
         out["metrics"] = self.metrics(world, coord, frames)
+        out["state_digest"] = state_digest(world)
         if self.mission == "disperse":
             k = int(self.sc["mission"].get("k", 3))
             counts = [len(f.neighbours) for f in frames.values() if f.deployed]
@@ -92,6 +94,15 @@ class Judge:
                 self._plugin.export(out_dir, coord)
             except Exception:  # pragma: no cover - export must not lose result.json
                 log.exception("export failed")
+
+
+def state_digest(world: Any) -> str:
+    """SHA-256 of the exact final robot poses: equal digests mean identical runs."""
+    st = world.state()
+    h = hashlib.sha256()
+    for key in ("ids", "xy", "heading", "deployed", "failed"):
+        h.update(np.ascontiguousarray(st[key]).tobytes())
+    return h.hexdigest()
 
 
 def _plugin_for(mission: str, scenario: Mapping[str, Any], world_map: Any) -> Any:

@@ -85,8 +85,11 @@ class WorldNode:
         self.task_seq: dict[int, int] = {}
         self.seen_tasks: dict[int, int] = {}
         self.coord_state: dict[str, Blob] = {}
-        self.stats = {"late_cmds": 0, "missed_cmds": 0, "missed_acks": 0, "ticks": 0}
+        self.stats: dict[str, Any] = {"late_cmds": 0, "missed_cmds": 0, "missed_acks": 0, "ticks": 0,
+                                      "drop_latency_s": {}}
+        self.last_cmd_wall: dict[int, float] = {}
         self.done = False
+        self.finished = False
         self.success = True
         self.progress = 0.0
         self.robot_ids = list(world.robot_ids)
@@ -104,6 +107,7 @@ class WorldNode:
                 return
             if cmd.tick == self.tick:
                 self.cmds[rid] = (cmd.vx, cmd.vy)
+                self.last_cmd_wall[rid] = time.monotonic()
                 self.cv.notify_all()
 
     def on_ack(self, key: str, ack: CoordAck) -> None:
@@ -131,8 +135,10 @@ class WorldNode:
                     self.alive.add(rid)
                     self.gone.discard(rid)
                 else:
-                    if rid in self.alive:
-                        log.warning("robot %d lost its liveliness token: failed", rid)
+                    if rid in self.alive and not self.finished:
+                        lat = time.monotonic() - self.last_cmd_wall.get(rid, time.monotonic())
+                        self.stats["drop_latency_s"][str(rid)] = round(lat, 3)
+                        log.warning("robot %d lost its liveliness token (%.3f s after its last command): failed", rid, lat)
                     self.alive.discard(rid)
                     self.gone.add(rid)
             self.cv.notify_all()
@@ -163,7 +169,9 @@ class WorldNode:
         deadline = time.monotonic() + timeout
         with self.cv:
             while not self.stop:
-                ready = self.alive >= set(self.robot_ids) and (self.coord_alive or not self.expect_coordinator)
+                # every robot has joined, or joined and already failed (§3.4.1 robustness)
+                joined = self.alive | self.gone
+                ready = joined >= set(self.robot_ids) and (self.coord_alive or not self.expect_coordinator)
                 if ready:
                     return True
                 left = deadline - time.monotonic()
@@ -230,7 +238,11 @@ class WorldNode:
                     "tick": self.world.tick, "alive": len(self.alive), "progress": self.progress,
                     "max_ticks": max_ticks, **self.judge.headline(metrics)}), reliable=False)
             self.viz.tick(self.world, frames, self._coord_data(), metrics)
-        final = self.judge.final(self.world, self._coord_data())
+        self.finished = True
+        coord = self._coord_data()
+        coord["summary"] = self.final_summary()
+        final = self.judge.final(self.world, coord)
+        final["coordinator"] = coord["summary"]
         return final
 
     def _wait_tick(self, timeout: float) -> None:
@@ -245,6 +257,17 @@ class WorldNode:
                 if left <= 0:
                     return
                 self.cv.wait(min(left, 0.5))
+
+    def final_summary(self) -> dict[str, Any]:
+        """Ask the coordinator for its summary (mission figures, malformed-sample counts)."""
+        if not self.expect_coordinator:
+            return {}
+        for payload in self.bus.query(self.k.coord_summary(), b"", timeout=3.0):
+            try:
+                return decode(payload, Blob).data
+            except DecodeError as exc:
+                self.bus.bad.bad(self.k.coord_summary(), str(exc))
+        return self._coord_data().get("summary", {})
 
     def _coord_data(self) -> dict[str, Any]:
         with self.cv:
@@ -343,7 +366,6 @@ def main(argv: list[str] | None = None) -> int:
             result["timing"] = {"startup_s": round(startup_s, 3), "wall_s": round(wall, 3),
                                 "ticks_per_s": round(node.world.tick / wall, 2) if wall > 0 else 0.0}
             result["mission_done"] = node.done
-            result["coordinator"] = node._coord_data().get("summary", {})
         result["run_id"] = args.run
         result["scenario"] = scenario
         if out is not None:

@@ -122,14 +122,17 @@ def covered_sides(i: int, j: int, adj: Adjacency, bearings: Bearings) -> set[int
     return out
 
 
-def compute_exceptions(adj: Adjacency, bearings: Bearings) -> set[frozenset[int]]:
+def compute_exceptions(adj: Adjacency, bearings: Bearings, centres: Iterable[int] | None = None) -> set[frozenset[int]]:
     """ComputeException of Algorithm 3 (§3.3.1, Fig 3.5a): 1-simplices covered from a neighbour k.
+
+    ``centres`` restricts the common neighbours k that are tried (default: every vertex).
 
     >>> compute_exceptions({}, {})
     set()
     """
     out: set[frozenset[int]] = set()
-    for k, nk in adj.items():
+    for k in (adj if centres is None else centres):
+        nk = adj.get(k, set())
         bk = bearings.get(k, {})
         nbrs = [n for n in nk if n in bk]
         for a in nbrs:

@@ -263,14 +263,16 @@ def greedy_assignment(
             j = col_of.get(f)
             if j is not None:
                 cost[i, j] = c
+    reachable = np.isfinite(cost)
+    penalty = np.where(reachable, beta * np.where(reachable, cost, 0.0), 0.0)
     out: list[tuple[Hashable, Pair, float]] = []
     row_free = np.ones(len(robots), bool)
     col_free = np.ones(len(cols), bool)
     while row_free.any() and col_free.any():
-        cu = num / (1.0 + near) - beta * cost
+        cu = num / (1.0 + near) - penalty
         cu[~row_free, :] = -np.inf
         cu[:, ~col_free] = -np.inf
-        cu[~np.isfinite(cost)] = -np.inf
+        cu[~reachable] = -np.inf
         flat = int(np.argmax(cu))
         i, j = divmod(flat, len(cols))
         if not np.isfinite(cu[i, j]):

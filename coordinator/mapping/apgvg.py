@@ -56,6 +56,7 @@ def compute_apgvg(
     triangles: Iterable[Collection[Hashable]] | None = None,
     touch: Mapping[Hashable, Sequence[bool]] | None = None,
     gamma: float = GAMMA,
+    frontier: Collection[Hashable] = (),
     protected: Collection[Hashable] = (),
 ) -> StageGVG:
     """APGVG of one stage.
@@ -76,8 +77,13 @@ def compute_apgvg(
         Touch sectors per robot.
     gamma : float
         Corner threshold γ (rad).
+    frontier : Collection[Hashable]
+        Robots of 𝒦^i (and of the old frontier the stage grew from). GVG robots on or next
+        to them, and GVG robots of 𝒪 (branch tips at corners), are the ends of branches:
+        the post-check keeps them, so a band two robots wide is thinned, not eaten from
+        its end.
     protected : Collection[Hashable]
-        Robots the post-check must not drop.
+        Further robots the post-check must not drop.
 
     Returns
     -------
@@ -99,7 +105,13 @@ def compute_apgvg(
     segments = segment_obstacles(obstacle, corners)
     wave = compute_gvg(graph, segments)
     tri = None if triangles is None else [tuple(t) for t in triangles]
-    kept = remove_redundant_vertices(wave.vertices, graph, tri, wave.g, protected)
+    anchors = set(frontier)
+    ends = {
+        v
+        for v in wave.vertices
+        if wave.g[v] == 0 or v in anchors or any(u in anchors for u in graph.neighbors(v))
+    }
+    kept = remove_redundant_vertices(wave.vertices, graph, tri, wave.g, ends | set(protected))
     return StageGVG(
         frozenset(kept),
         wave.vertices,

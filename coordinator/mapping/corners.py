@@ -11,7 +11,9 @@ Which side is the obstacle side is decided from what the robot itself senses:
 * every neighbour of ``i`` lies on the free side (line of sight through an obstacle is
   blocked), so the obstacle side is an *empty* angular gap between two consecutive
   neighbour bearings, bounded on both sides by obstacle neighbours;
-* if several such gaps exist, a gap that contains an activated touch sector is the obstacle
+* a gap narrower than π whose two bounding neighbours see each other is covered by the
+  2-simplex {i, j1, j2} and is free;
+* if several gaps remain, a gap that contains an activated touch sector is the obstacle
   side; otherwise the widest gap is, provided ``i`` has at least one other neighbour to
   witness the free side. A robot with only its two chain neighbours and no touch is
   ambiguous and is not reported as a corner (a missed corner only removes a GVG branch,
@@ -20,10 +22,14 @@ Which side is the obstacle side is decided from what the robot itself senses:
 Normality condition (Fig 4.3c). The text does not give a formula. Fig 4.3c shows the
 spurious case: Algorithm 3's convex-corner rule puts ``{i, j2}`` and ``{j2, j3}`` into 𝒪,
 so at ``j2`` the chain turns *back* sharply (its free-side angle is reflex, the obstacle
-wedge at ``j2`` is thin) and the small angle at ``i`` is an artefact of the zig-zag. We
-therefore accept ``i`` only if at each chain neighbour ``j`` whose own obstacle gap is
-bounded by ``i`` the free-side angle is at most 2π − γ: the neighbouring chain may be
-straight or turn the same way (a corner cut by two robots), but must not undo the turn.
+wedge at ``j2`` is thin) and the small angle at ``i`` is an artefact of the zig-zag. The same
+happens all along a wall that cuts a triangular lattice of robots obliquely: the chain
+alternates 120° and 240°. We therefore ask that the neighbours do not undo the turn: with
+the turn of the chain at a robot defined as π − (free-side angle), the net turn over
+``j1, i, j2`` must still exceed π − γ, the least turn the threshold admits at ``i`` alone.
+A neighbour whose own obstacle gap is not bounded by ``i`` (a chain end, no information)
+counts as straight. A right-angle corner (turns 0, 90°, 0) and a corner cut by two robots
+(0, 55°, 35°) pass; a zig-zag (−60°, +60°, −60°) and Fig 4.3c do not.
 
 Bearings are in each robot's own frame (radians CCW); only differences of bearings seen by
 the same robot are used, so no common frame is needed.
@@ -33,7 +39,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Collection, Hashable, Mapping, Sequence
+from collections.abc import Callable, Collection, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 
 __all__ = ["GAMMA", "EPSILON", "ObstacleGap", "obstacle_gap", "concave_corners"]
@@ -87,6 +93,7 @@ def obstacle_gap(
     bearings: Mapping[Hashable, float],
     obstacle_neighbours: Collection[Hashable],
     touch: Sequence[bool] | None = None,
+    linked: Callable[[Hashable, Hashable], bool] | None = None,
 ) -> ObstacleGap | None:
     """Find the obstacle side of a robot of 𝒪 from its own bearings (§4.2.1).
 
@@ -99,6 +106,8 @@ def obstacle_gap(
         The neighbours ``j`` with ``{i, j}`` in 𝒪.
     touch : Sequence[bool], optional
         The robot's touch sectors (sector k spans [-π + 2πk/N_T, -π + 2π(k+1)/N_T)).
+    linked : Callable[[Hashable, Hashable], bool], optional
+        Whether two neighbours see each other (then {i, j1, j2} is a 2-simplex).
 
     Returns
     -------
@@ -126,6 +135,9 @@ def obstacle_gap(
             gap = _ccw(b0, b1)
             if gap > 0.0:
                 gaps.append(ObstacleGap(k0, k1, gap, _TWO_PI - gap))
+    if linked is not None and len(gaps) > 1:
+        open_gaps = [g for g in gaps if not (g.gap < math.pi and linked(g.first, g.second))]
+        gaps = open_gaps or gaps
     if not gaps:
         return None
     if len(gaps) == 1:
@@ -185,23 +197,29 @@ def concave_corners(
         o_nbrs.setdefault(a, set()).add(b)
         o_nbrs.setdefault(b, set()).add(a)
     touch = touch or {}
+
+    def linked(a: Hashable, b: Hashable) -> bool:
+        return b in bearings.get(a, {}) and a in bearings.get(b, {})
+
     gaps: dict[Hashable, ObstacleGap | None] = {}
     for i, nbrs in o_nbrs.items():
         seen = {j: bearings[i][j] for j in bearings.get(i, {})}
-        gaps[i] = obstacle_gap(seen, [j for j in nbrs if j in seen], touch.get(i))
+        gaps[i] = obstacle_gap(seen, [j for j in nbrs if j in seen], touch.get(i), linked)
     corners: set[Hashable] = set()
     for i, gap in gaps.items():
         if gap is None or gap.free_angle >= gamma:
             continue
-        if normality and not all(_normal_at(gaps.get(j), i, gamma) for j in (gap.first, gap.second)):
-            logger.debug("corner candidate %r rejected by the normality condition", i)
-            continue
+        if normality:
+            net = sum(_turn(gaps.get(j), i) for j in (gap.first, gap.second)) + math.pi - gap.free_angle
+            if net <= math.pi - gamma:
+                logger.debug("corner candidate %r rejected by the normality condition", i)
+                continue
         corners.add(i)
     return corners
 
 
-def _normal_at(gap: ObstacleGap | None, towards: Hashable, gamma: float) -> bool:
-    """Normality of the chain at a neighbour whose obstacle gap is ``gap`` (Fig 4.3c)."""
+def _turn(gap: ObstacleGap | None, towards: Hashable) -> float:
+    """Turn of the chain (π − free-side angle, rad) at a neighbour of ``towards`` (Fig 4.3c)."""
     if gap is None or towards not in (gap.first, gap.second):
-        return True  # chain end, or no information at the neighbour
-    return gap.free_angle <= _TWO_PI - gamma
+        return 0.0  # chain end, or no information at the neighbour: straight
+    return math.pi - gap.free_angle

@@ -20,6 +20,10 @@ Proof sketch (Mayer–Vietoris on K = (K − v) ∪ St(v), with St(v) ∩ (K −
 condition 1 keeps the components and makes H1(K − v) → H1(K) onto; its kernel is the
 image of H1(Lk(v)), which condition 2 makes zero. ``n ≥ 2`` keeps the ends of branches
 (a leaf has a contractible link, but removing leaves would erode every branch to a point).
+The end of a band two robots wide has ``n = 2`` and a connected link too, so repeated
+removal would eat such a band from its end: callers pass the branch tips as ``protected``
+(:func:`coordinator.mapping.apgvg.compute_apgvg` protects the GVG robots on 𝒪 — the tips
+at concave corners — and those on or next to the frontier).
 
 Vertices are tried lowest ``g`` first (closest to an obstacle, so the farthest from the
 medial axis), and the test is repeated until nothing changes.

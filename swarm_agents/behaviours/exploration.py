@@ -77,8 +77,10 @@ class ExplorationBehaviour(Behaviour):
     """Phase 1/phase 2 executor (§5.2.4). Mission parameters (all optional):
 
     ``turn_sigma`` (rad/√s, 1.0), ``bias_weight`` (1.0), ``side_target`` (rad, π/2: preferred
-    θ_ab inside the frontier region), ``obstacle_window`` (s, 2.0: touch this soon after
-    crossing → obstacle boundary), ``line_eps`` (rad, 0.3: touch with |θ_ab − π| below it →
+    θ_ab inside the frontier region), ``obstacle_window`` (s, default 1.5 δ / v_max with δ =
+    ``sensing.landmark_delta``: after crossing a → b the robot drives straight into the
+    frontier this long, and a touch meanwhile marks an obstacle boundary; a task may override
+    it with ``params["obstacle_window"]``), ``line_eps`` (rad, 0.3: touch with |θ_ab − π| below it →
     obstacle boundary), ``lost_limit`` (s, 10: phase 1 with no shared landmark → stuck),
     ``stop_when_blind`` (false).
     """
@@ -90,7 +92,9 @@ class ExplorationBehaviour(Behaviour):
         self.turn_sigma = float(m.get("turn_sigma", 1.0))
         self.bias_weight = float(m.get("bias_weight", 1.0))
         self.side_target = float(m.get("side_target", math.pi / 2))
-        self.obstacle_window = float(m.get("obstacle_window", 2.0))
+        sensing = dict(config.get("sensing", {}) or {})
+        delta = float(sensing.get("landmark_delta") or float(sensing.get("landmark_range", 1.0)) / math.sqrt(3.0))
+        self.obstacle_window = float(m.get("obstacle_window", 1.5 * delta / self.max_speed))
         self.line_eps = float(m.get("line_eps", 0.3))
         self.lost_limit = float(m.get("lost_limit", 10.0))
         self.stop_when_blind = bool(m.get("stop_when_blind", False))
@@ -188,7 +192,7 @@ class ExplorationBehaviour(Behaviour):
 
     def _walk(self, world: Mapping[int, float], frame: SensorFrame, dt: float, t: float) -> np.ndarray:
         duration = float(self.params.get("duration", 0.0))
-        if duration > 0 and t - (self.t0 or t) >= duration:
+        if duration > 0 and t - self.t0 >= duration:
             self.result = "walked"
             return np.zeros(2)
         for c in self._world_contacts(frame):
@@ -219,7 +223,7 @@ class ExplorationBehaviour(Behaviour):
                 break
         target = self.waypoints[self.wp_i]
         follow_time = float(self.params.get("follow_time", 0.0))
-        if follow_time > 0 and t - (self.t_task or t) > follow_time:
+        if follow_time > 0 and t - self.t_task > follow_time:
             self.result = "stuck"
             return np.zeros(2)
         if not vis & target.keys():
@@ -237,7 +241,8 @@ class ExplorationBehaviour(Behaviour):
     def _explore(self, world: Mapping[int, float], frame: SensorFrame, dt: float, t: float) -> np.ndarray:
         a, b = self.pair
         limit = float(self.params.get("time_limit", 60.0))
-        if t - (self.t0 or t) > limit:
+        window = float(self.params.get("obstacle_window", self.obstacle_window))
+        if t - self.t0 > limit:
             self.result = "timeout"
             return np.zeros(2)
         for lid in (a, b):
@@ -250,10 +255,10 @@ class ExplorationBehaviour(Behaviour):
             if left and explored_inside(world):
                 self.result = "cleared"
                 return np.zeros(2)
-            if left and self.was_left is False:
+            if left and self.was_left is not True:  # crossed a -> b (or started on its left)
                 self.t_cross = t
             self.was_left = left
-            if contacts and (t - self.t_cross <= self.obstacle_window or abs(th - math.pi) < self.line_eps):
+            if contacts and (t - self.t_cross <= window or abs(th - math.pi) < self.line_eps):
                 self.result = "obstacle"
                 return np.zeros(2)
             ua, ub = _unit(world[a]), _unit(world[b])
@@ -261,6 +266,9 @@ class ExplorationBehaviour(Behaviour):
             if not left:  # approach the segment and cross it onto the left of a -> b
                 nrm = _norm(ub - ua)
                 return _norm(towards + np.array([-nrm[1], nrm[0]]))
+            if t - self.t_cross <= window:  # test drive straight into the frontier
+                nrm = _norm(ub - ua)
+                return _norm(np.array([-nrm[1], nrm[0]]) - towards)
             for c in contacts:
                 self.heading = reflect_heading(self.heading, c)
             bias = -(th - self.side_target) * towards

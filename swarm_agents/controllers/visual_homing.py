@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from typing import Mapping
 
-__all__ = ["homing_velocity", "bearing_error"]
+__all__ = ["homing_velocity", "bearing_error", "rms_bearing_error"]
 
 
 def homing_velocity(
@@ -77,3 +77,15 @@ def bearing_error(current: Mapping[int, float], desired: Mapping[int, float]) ->
         d = abs(math.remainder(th - th_star, 2.0 * math.pi))
         worst = max(worst, d)
     return math.inf if worst < 0.0 else worst
+
+
+def rms_bearing_error(current: Mapping[int, float], desired: Mapping[int, float]) -> float:
+    """Root-mean-square bearing error (rad) over references seen now; inf if none."""
+    acc, n = 0.0, 0
+    for rid, th_star in desired.items():
+        th = current.get(rid)
+        if th is None:
+            continue
+        acc += math.remainder(th - th_star, 2.0 * math.pi) ** 2
+        n += 1
+    return math.sqrt(acc / n) if n else math.inf

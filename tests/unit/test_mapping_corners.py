@@ -169,3 +169,17 @@ def test_segments_partition_o_into_connected_pieces(n: int, p: float, seed: int,
     for a, b in graph.edges():
         if a not in corners and b not in corners:
             assert label[a] == label[b]
+
+
+def test_zig_zag_along_an_oblique_lattice_wall_is_not_a_corner() -> None:
+    # a wall along x = 0 cutting a triangular lattice: the chain alternates 120° / 240°
+    pos = {}
+    for row in range(6):
+        for col in range(3):
+            pos[f"{row},{col}"] = (0.1 + 0.4 * (row % 2) + 0.8 * col, 0.69 * row)
+    b = bearings_from(pos, 0.85, seed=5)
+    wall = chain(*(f"{row},0" for row in range(6)))
+    gap = obstacle_gap(b["2,0"], {"1,0", "3,0"})
+    assert gap is not None and gap.free_angle == pytest.approx(math.radians(120), abs=0.02)
+    assert concave_corners(b, wall, normality=False) >= {"2,0"}  # the angle alone is fooled
+    assert concave_corners(b, wall) == set()

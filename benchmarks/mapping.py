@@ -1,0 +1,137 @@
+"""Topological-mapping benchmark (dissertation §4.3, Figs 4.9–4.10).
+
+Runs the mapping mission in-process (:mod:`swarm_runtime.inproc`) on
+
+* ``mapping-simple``: "simple-entrance", 100 robots (dissertation: 100 robots, 4 APGVG
+  cycles, 259 deployments),
+* ``mapping-office``: "office", 270 robots (dissertation: 270 robots, 3 cycles, 535
+  deployments),
+* two more maps with other hole counts, with the mapping-simple settings: "open-rect"
+  (0 holes) and "structured" (4 holes),
+
+and prints per run: the §4.2.3 estimate n ≈ W + βL, robots used, APGVG cycles,
+deployments, kept robots, β0/β1 of the Rips sub-complex induced by the kept robots at their
+true positions vs the number of holes of the free space, the largest distance of a kept
+robot to the true medial axis (in r_v), ticks and wall time.
+
+How the maps were rebuilt (the dissertation's figures are missing): see the map
+descriptions in :mod:`swarm_maps.catalogue` and the scenario files; "simple-entrance" is a
+15 m × 12 m room with three rectangular obstacles and a door at the top, "office" a
+30 m × 16 m floor with ten rooms, doors and a corridor loop round two blocks.
+
+Usage: ``python benchmarks/mapping.py [--only mapping-simple] [--max-ticks N] [--seed S]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import sys
+import time
+
+import numpy as np
+
+DISSERTATION = {
+    "mapping-simple": "100 robots, 4 cycles, 259 deployments",
+    "mapping-office": "270 robots, 3 cycles, 535 deployments",
+}
+RUNS = [
+    ("mapping-simple", {}),
+    ("mapping-office", {}),
+    ("mapping-simple", {"map.name": "open-rect", "robots.count": 60}),
+    ("mapping-simple", {"map.name": "structured", "robots.count": 70}),
+]
+
+
+def register() -> None:
+    """Make sure the mapping mission and behaviour are known by name."""
+    from coordinator.missions import MISSIONS
+    from swarm_agents.behaviours import BEHAVIOURS
+
+    MISSIONS.setdefault("mapping", "coordinator.mapping.mission:MappingMission")
+    BEHAVIOURS.setdefault("mapping", "swarm_agents.behaviours.mapping:MappingBehaviour")
+
+
+def medial_axis_samples(poly, step: float = 0.05, clearance: float = 0.2) -> np.ndarray:
+    """Voronoi vertices of dense boundary samples that lie inside, away from the walls."""
+    from scipy.spatial import Voronoi
+    from shapely.geometry import Point
+
+    rings = [poly.exterior, *poly.interiors]
+    pts = np.array([r.interpolate(t).coords[0] for r in rings for t in np.arange(0.0, r.length, step)])
+    vor = Voronoi(pts)
+    return np.array([v for v in vor.vertices if poly.contains(Point(v)) and poly.boundary.distance(Point(v)) > clearance])
+
+
+def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: float) -> dict[str, float]:
+    """β0, β1 of the kept robots' Rips sub-complex (true positions, line of sight)."""
+    import networkx as nx
+    from shapely.geometry import LineString
+
+    from coordinator.mapping.redundant import z2_beta1
+
+    poly = world_map.polygon
+    graph = nx.Graph()
+    graph.add_nodes_from(kept)
+    for a, b in itertools.combinations(kept, 2):
+        if np.hypot(*(xy[a] - xy[b])) < r_v and poly.covers(LineString([tuple(xy[a]), tuple(xy[b])])):
+            graph.add_edge(a, b)
+    tri = [frozenset(c) for c in nx.enumerate_all_cliques(graph) if len(c) == 3]
+    beta0 = nx.number_connected_components(graph) if kept else 0
+    beta1 = z2_beta1(set(graph), [frozenset(e) for e in graph.edges()], tri) if kept else 0
+    axis = medial_axis_samples(poly)
+    far = max((float(np.min(np.hypot(*(axis - xy[r]).T))) for r in kept), default=0.0)
+    return {"beta0": beta0, "beta1": beta1, "max_axis_dist": far / r_v}
+
+
+def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int) -> dict:
+    from coordinator.mapping.estimate import estimate_robots
+    from swarm_runtime.inproc import InprocRun
+    from swarm_runtime.scenario import load_scenario
+
+    sc = load_scenario(name, {**overrides, "run.seed": seed})
+    run = InprocRun(sc)
+    est = estimate_robots(run.map, r_v=float(sc["sensing"]["r_v"]))
+    limit = int(max_ticks or sc["run"]["max_ticks"])
+    t0 = time.monotonic()
+    while run.world.tick < limit and not run.done:
+        run.step()
+    wall = time.monotonic() - t0
+    summary = run.mission.summary()
+    st = run.world.state()
+    xy = {int(i): np.asarray(p) for i, p in zip(st["ids"], st["xy"])}
+    topo = kept_topology(run.map, xy, summary["kept"], float(sc["sensing"]["r_v"]))
+    return {
+        "scenario": name if not overrides else f"{name} ({overrides.get('map.name')})",
+        "map": run.map.name, "holes": run.map.n_holes, "estimate": est.n,
+        "robots": int(sc["robots"]["count"]), "used": summary["robots_used"],
+        "cycles": summary["apgvg_cycles"], "deployments": summary["deployments"],
+        "kept": len(summary["kept"]), "done": summary["done"], "ticks": run.world.tick, "wall_s": wall,
+        **topo,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--only", help="run only this scenario name or map name")
+    p.add_argument("--max-ticks", type=int, default=None)
+    p.add_argument("--seed", type=int, default=1)
+    args = p.parse_args(argv)
+    register()
+    header = ("scenario", "holes", "W+βL", "robots", "used", "cycles", "deploy", "kept", "β0", "β1",
+              "axis/r_v", "done", "ticks", "wall s", "dissertation")
+    print(" | ".join(header))
+    for name, ov in RUNS:
+        if args.only and args.only not in (name, ov.get("map.name")):
+            continue
+        r = run_one(name, ov, args.max_ticks, args.seed)
+        print(" | ".join(str(x) for x in (
+            r["scenario"], r["holes"], f"{r['estimate']:.0f}", r["robots"], r["used"], r["cycles"],
+            r["deployments"], r["kept"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],
+            r["ticks"], f"{r['wall_s']:.0f}", DISSERTATION.get(name, "-") if not ov else "-")))
+        sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,107 @@
+"""Per-tick cost of the world (physics + sensing) for 100 / 300 / 1000 robots.
+
+Map: ``random-rect:width=40,height=25,d=1.5,o=0.2,seed=1`` (a 40 m × 25 m version of the
+§5.3.2 generator; ~190 rectangular obstacles, 776 wall segments). Robots stand on a jittered
+triangular lattice of spacing 0.8 m around the map centre (each sees about 6–10 others
+within r_v = 1 m, a coverage-like density), with random headings, and get random velocity
+commands every tick. Sensing includes bearing noise and touch, and in the second row of each
+size ~2 300 landmarks (free points with dispersion δ = r/√3 plus obstacle corners).
+"physics" is ``World.step`` (commands + pymunk + contacts guard), "sensing" is
+``World.readings`` (bearings, touch, landmarks), "frames" the extra cost of wrapping the
+readings into ``SensorFrame`` messages. Figures are medians over the timed ticks.
+
+Run: ``python benchmarks/world.py [--ticks 100]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+
+import numpy as np
+
+from swarm_maps.loaders import load_map
+from world_server.landmarks import generate_landmarks
+from world_server.sensing import SensingParams
+from world_server.world import World
+
+MAP = "random-rect:width=40,height=25,d=1.5,o=0.2,seed=1"
+
+
+def lattice_positions(world, n: int, rng: np.random.Generator) -> np.ndarray:
+    m = world.world_map
+    s = 0.8
+    xmin, ymin, xmax, ymax = m.bounds
+    xs = np.arange(xmin + 0.2, xmax, s)
+    ys = np.arange(ymin + 0.2, ymax, s * math.sqrt(3) / 2)
+    gx, gy = np.meshgrid(xs, ys)
+    gx = gx + (np.arange(len(ys)) % 2)[:, None] * s / 2
+    pts = np.column_stack([gx.ravel(), gy.ravel()]) + rng.uniform(-0.1, 0.1, (gx.size, 2))
+    pts = pts[m.contains(pts) & (m.clearance(pts) > 0.08)]
+    centre = np.array([(xmin + xmax) / 2, (ymin + ymax) / 2])
+    order = np.argsort(np.hypot(*(pts - centre).T))
+    return pts[order[:n]]
+
+
+def bench(n: int, ticks: int, world_map, landmarks) -> dict[str, float]:
+    rng = np.random.default_rng(n)
+    w = World(world_map, robot_ids=list(range(n)), sensing=SensingParams(), seed=1, landmarks=landmarks)
+    for rid, p in zip(range(n), lattice_positions(w, n, rng)):
+        w.physics.place(rid, (float(p[0]), float(p[1])))
+    phys, sense, frames, cpu = [], [], [], []
+    for t in range(ticks + 5):
+        cmd = rng.uniform(-0.3, 0.3, (n, 2))
+        commands = {i: (float(cmd[i, 0]), float(cmd[i, 1])) for i in range(n)}
+        c0 = time.process_time()
+        t0 = time.perf_counter()
+        w.step(commands)
+        t1 = time.perf_counter()
+        w.readings()
+        t2 = time.perf_counter()
+        c1 = time.process_time()
+        w.frames()
+        t3 = time.perf_counter()
+        if t >= 5:
+            phys.append(t1 - t0)
+            sense.append(t2 - t1)
+            frames.append(t3 - t2)
+            cpu.append(c1 - c0)
+    neigh = np.mean([len(f.neighbours) for f in w.frames().values()])
+    lms = np.mean([len(f.landmarks) for f in w.frames().values()])
+    return {
+        "physics_ms": 1e3 * statistics.median(phys),
+        "sensing_ms": 1e3 * statistics.median(sense),
+        "frames_ms": 1e3 * statistics.median(frames),
+        "cpu_ms": 1e3 * statistics.median(cpu),
+        "best_ms": 1e3 * min(p + s for p, s in zip(phys, sense)),
+        "neighbours": float(neigh),
+        "landmarks": float(lms),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ticks", type=int, default=100)
+    ap.add_argument("--sizes", type=int, nargs="*", default=[100, 300, 1000])
+    args = ap.parse_args(argv)
+    world_map = load_map(MAP)
+    landmarks = generate_landmarks(world_map, 1.0 / math.sqrt(3), np.random.default_rng(0))
+    print(f"map {MAP}: {len(world_map.segments())} wall segments, {world_map.n_holes} obstacles, "
+          f"{len(landmarks)} landmarks (dispersion {landmarks.dispersion:.3f} m)")
+    print("wall-clock medians in ms (cpu = process CPU time of step + sensing; best = fastest tick)")
+    head = f"{'robots':>6} {'landmarks':>9} {'physics':>8} {'sensing':>8} {'phys+sens':>9} {'cpu':>6} {'best':>6} {'frames':>7} {'nb/robot':>8} {'lm/robot':>8}"
+    print(head)
+    for n in args.sizes:
+        for lm in (None, landmarks):
+            r = bench(n, args.ticks, world_map, lm)
+            total = r["physics_ms"] + r["sensing_ms"]
+            print(f"{n:>6} {'yes' if lm is not None else 'no':>9} {r['physics_ms']:>8.2f} {r['sensing_ms']:>8.2f} "
+                  f"{total:>9.2f} {r['cpu_ms']:>6.2f} {r['best_ms']:>6.2f} {r['frames_ms']:>7.2f} "
+                  f"{r['neighbours']:>8.1f} {r['landmarks']:>8.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,377 @@
+"""Topological mapping with a finite swarm (dissertation §4.2, Algorithm 6) as a coordinator
+state machine.
+
+APGVGCC¹ is the coverage mission of §3.3 (:class:`coordinator.coverage.mission.CoverageMission`)
+run until the depot is empty (or nothing is left to cover). Each cycle then closes
+(:func:`coordinator.mapping.stage.close_stage`): APGVG, new frontier 𝒦, stitch 𝒮, and the
+free robots Λ. In every later cycle the complex is built from the stage's robots only —
+𝒦^i and the robots deployed since — and the sides of 𝒦^i facing back are not frontier.
+One free robot at a time is brought to the frontier:
+
+1. the free robot ``t`` farthest from the frontier (Dijkstra through the 1-skeleton of the
+   whole swarm, §3.3.2, cost w_O on 𝒪) goes first, along its shortest path to a frontier
+   robot ``v`` (farthest first keeps the other free robots linked to the swarm);
+2. if ``t`` is not yet a neighbour of ``v`` it travels along the path's chain of robots
+   (``follow`` task, :mod:`swarm_agents.controllers.chain_follow`, the controller §4.2.2
+   calls for along single-robot chains of the GVG) until it sees ``v`` and its partner;
+3. ``t`` then goes straight to the new location of Algorithm 4 (``goto``): the apex
+   desired bearings, computed in ``v``'s frame, are rotated into ``t``'s frame with the
+   reciprocal bearings of ``t`` and ``v`` (DESIGN §6). ``v`` does not move, so no place of
+   the map (APGVG, 𝒦) ever changes hands and every reference is static; a scale correction
+   of ``t`` follows.
+
+Algorithm 6 ends when 𝒦 or Λ is empty; the kept robots are the APGVGs, the stitches and
+the last frontier. The mission never sees a position.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections import Counter
+from typing import Any, Mapping
+
+import numpy as np
+
+from coordinator.coverage.fence import Fence, HalfEdge, fence_subcomplex
+from coordinator.coverage.mission import CoverageMission
+from coordinator.coverage.placement import apex_placement
+from coordinator.coverage.planner import oriented
+from coordinator.mapping.corners import GAMMA
+from coordinator.mapping.export import apgvg_graph, to_json
+from coordinator.mapping.stage import close_stage, in_arc
+from coordinator.mapping.stitching import finished
+from coordinator.mission import MissionOutput
+from swarm_agents.controllers.frame_alignment import heading_offset, rotate_bearing
+
+__all__ = ["MappingMission"]
+
+logger = logging.getLogger(__name__)
+
+
+class MappingMission(CoverageMission):
+    """Coordinator of the mapping mission (dissertation §4.2, Algorithm 6).
+
+    ``config["mission"]`` parameters, besides those of :class:`CoverageMission`: ``gamma``
+    (corner threshold, rad, 3π/4), ``back_margin`` (rad, 0.3: widening of a frontier
+    robot's back arc), ``min_refs`` (references in sight that end a ``follow``, 2),
+    ``close_test_dist`` (m, 0.5; 0 = none: test drive of the open frontier sides before a
+    cycle closes),
+    ``max_failures`` (failed trips before a free robot is given up, 3), ``follow_speed``.
+    """
+
+    def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
+        super().__init__(config, robot_ids, rng)
+        m = dict(config.get("mission", {}) or {})
+        self.gamma = float(m.get("gamma", GAMMA))
+        self.back_margin = float(m.get("back_margin", 0.3))
+        self.min_refs = int(m.get("min_refs", 2))
+        self.max_failures = int(m.get("max_failures", 3))
+        self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
+        self.close_test_dist = float(m.get("close_test_dist", 0.5))
+        self.close_tested: set[tuple[int, int, int]] = set()
+        self.close_testing: list[tuple[int, HalfEdge]] = []
+        self.stage = 1
+        self.stage_set: set[int] | None = None  # None: the first cycle uses every robot
+        self.old_frontier_edges: set[frozenset[int]] = set()
+        self.back_sides: set[tuple[int, int, int]] = set()
+        self.back_arcs: dict[int, tuple[float, float]] = {}
+        self.apgvg_prev: frozenset[int] = frozenset()
+        self.kept: dict[int, tuple[int, str]] = {}  # robot -> (cycle, role)
+        self.free: set[int] = set()
+        self.failures: Counter[int] = Counter()
+        self.deployments = 0
+        self.follows = 0
+        self.history: list[dict[str, Any]] = []
+        self.trip: dict[str, Any] | None = None
+        self.final = False
+        self.last_edges: list[list[int]] = []
+
+    # ------------------------------------------------------------------ complexes
+    def _complex(self, bearings: Mapping[int, Mapping[int, float]]) -> tuple[Any, dict[int, set[int]]]:
+        if self.stage_set is None:
+            return super()._complex(bearings)
+        saved = self.deployed
+        self.deployed = saved & self.stage_set
+        try:
+            return super()._complex(bearings)
+        finally:
+            self.deployed = saved
+
+    def _whole(self, bearings: Mapping[int, Mapping[int, float]]) -> tuple[Any, dict[int, set[int]]]:
+        return CoverageMission._complex(self, bearings)
+
+    def _open_sides(self, fence: Fence, bearings: Mapping[int, Mapping[int, float]]) -> list[HalfEdge]:
+        """Frontier sides of the stage that do not face the region behind 𝒦^i."""
+        out = []
+        for h in fence.frontier_sides():
+            d = h.deployment
+            if h.key in self.back_sides or d.theta_i_new is None or d.theta_j_new is None:
+                continue
+            back = False
+            for v in (h.i, h.j):
+                arc = self.back_arcs.get(v)
+                if arc is not None:
+                    w, tv, _ = oriented(h, v)
+                    if in_arc(bearings[v][w] + tv, arc, self.back_margin):
+                        back = True
+            if not back:
+                out.append(h)
+        return out
+
+    # ------------------------------------------------------------------ planning
+    def _plan(self, tick: int, out: MissionOutput) -> None:
+        if self.final:
+            self.done = True
+            self._goto_phase("final")
+            return
+        if self.stage == 1:
+            super()._plan(tick, out)
+            if self.phase == "done":  # nothing left to push with, or nothing left to cover
+                self.done = False
+                bearings = self._bearings()
+                assert self.fence is not None
+                self._test_or_close(tick, out, self._open_sides(self.fence, bearings), bearings)
+            return
+        bearings = self._bearings()
+        R, adj = self._complex(bearings)
+        fence = fence_subcomplex(adj, bearings, self.touch, beta=self.beta, marked=self.marks,
+                                 touch_rule=self.touch_rule)
+        self.fence = fence
+        sides = self._open_sides(fence, bearings)
+        self._publish_complex(out, R, fence, sides)
+        usable = {r for r in self.free if r in self.deployed and self.failures[r] < self.max_failures}
+        if not sides or not usable:
+            self._test_or_close(tick, out, sides, bearings)
+            return
+        _, whole = self._whole(bearings)
+        targets = {v for h in sides for v in (h.i, h.j)}
+        path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
+        if path is None:
+            logger.info("no free robot can reach the frontier: closing cycle %d", self.stage)
+            self._close(tick, out)
+            return
+        t, v = path[0], path[-1]
+        side = min((h for h in sides if v in (h.i, h.j)), key=lambda h: (abs(oriented(h, v)[1]) + abs(oriented(h, v)[2]), h.key))
+        w = oriented(side, v)[0]
+        self.trip = {"robot": t, "v": v, "w": w, "side": side}
+        if len(path) > 2:
+            chain = tuple(((r, 0.0),) for r in path[1:])
+            out.tasks.append(self._task(t, "follow", waypoints=chain, ids=(v, w), min_refs=float(self.min_refs)))
+            self.follows += 1
+            self._goto_phase("travelling")
+            return
+        self._visit(tick, out, bearings, adj)
+
+    def _farthest_path(self, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
+                       obstacle_edges: set[frozenset[int]]) -> list[int] | None:
+        """Path (Dijkstra, cost w_O on 𝒪) from the free robot *farthest* from the frontier.
+
+        Free robots leave one at a time, and a free robot may be linked to the rest of the
+        swarm only through other free robots nearer the frontier: taking the farthest first
+        keeps every remaining free robot linked, so it can still follow a chain of robots.
+        """
+        import networkx as nx
+
+        graph = nx.Graph()
+        for a, nb in whole.items():
+            for b in nb:
+                graph.add_edge(a, b, weight=self.w_o if frozenset((a, b)) in obstacle_edges else 1.0)
+        sources = [t for t in targets if t in graph]
+        if not sources:
+            return None
+        dist, paths = nx.multi_source_dijkstra(graph, sources)
+        reach = [r for r in usable if r in dist]
+        if not reach:
+            return None
+        start = max(reach, key=lambda r: (dist[r], -r))
+        return list(reversed(paths[start]))
+
+    def _visit(self, tick: int, out: MissionOutput, bearings: Mapping[int, Mapping[int, float]],
+               adj: Mapping[int, set[int]]) -> None:
+        """Send the trip's robot to the new location of the trip's frontier side."""
+        assert self.trip is not None
+        t, v, w, side = self.trip["robot"], self.trip["v"], self.trip["w"], self.trip["side"]
+        _, tv, tw = oriented(side, v)
+        extra = (set(adj.get(v, ())) | set(adj.get(w, ()))) - {t, v, w}
+        try:
+            pl = apex_placement(v, w, tv, tw, bearings, extra=extra)
+        except ValueError as exc:
+            logger.info("side %s has no placement (%s): marked", side.key, exc)
+            self.marks.add(side.key)
+            self._goto_phase("settle")
+            return
+        off = heading_offset(bearings[t][v], bearings[v][t])  # φ_v − φ_t
+        desired = {r: rotate_bearing(b, off) for r, b in pl.desired.items()}
+        desired[v] = rotate_bearing(pl.desired_old, off)
+        out.tasks.append(self._task(t, "goto", waypoints=(tuple(sorted(desired.items())),)))
+        self._goto_phase("visiting")
+
+    def _phase_travelling(self, tick: int, out: MissionOutput) -> None:
+        if self._busy():
+            return
+        assert self.trip is not None
+        t = self.trip["robot"]
+        o = self.obs.get(t)
+        if o is None or o.status != "arrived":
+            self.failures[t] += 1
+            logger.info("trip of robot %d failed (%d)", t, self.failures[t])
+            self.trip = None
+        self._goto_phase("settle")
+
+    def _phase_settle(self, tick: int, out: MissionOutput) -> None:
+        if self.trip is not None and self.stage > 1 and not self._busy() and tick - self.phase_tick >= self.settle_ticks:
+            bearings = self._bearings()
+            t, v = self.trip["robot"], self.trip["v"]
+            if v in bearings.get(t, {}) and t in bearings.get(v, {}):
+                _, adj = self._complex(bearings)
+                self._visit(tick, out, bearings, adj)
+                return
+            self.trip = None
+        super()._phase_settle(tick, out)
+
+    def _phase_visiting(self, tick: int, out: MissionOutput) -> None:
+        if self._busy():
+            return
+        assert self.trip is not None
+        t, v, w, side = self.trip["robot"], self.trip["v"], self.trip["w"], self.trip["side"]
+        self.trip = None
+        o = self.obs.get(t)
+        if o is not None and o.status == "stuck" and o.info.get("blocked", 0.0) > 0.0:
+            self.marks.add(side.key)
+            self.failures[t] += 1
+            self._goto_phase("settle")
+            return
+        assert self.stage_set is not None
+        self.stage_set.add(t)
+        self.free.discard(t)
+        self.deployments += 1
+        if self.do_scale:
+            out.tasks.append(self._task(t, "scale", ids=(v, w)))
+        self._goto_phase("settle")
+
+    def _phase_final(self, tick: int, out: MissionOutput) -> None:
+        self.done = True
+
+    # ------------------------------------------------------------------ cycles
+    def _test_or_close(self, tick: int, out: MissionOutput, sides: list[HalfEdge],
+                       bearings: Mapping[int, Mapping[int, float]]) -> None:
+        """Before a cycle closes, test-drive (§3.3.1 case iv) its untested frontier sides.
+
+        With the robots used up, many sides along walls are still frontier only because no
+        robot touched the wall; they would be kept as 𝒦 and the wall would be no source of
+        the wavefront. A side found blocked goes to 𝒪.
+        """
+        movers: dict[int, HalfEdge] = {}
+        for h in sides:
+            if h.key in self.close_tested:
+                continue
+            v = h.i if h.i not in movers else h.j
+            if v not in movers and v in self.deployed:
+                movers[v] = h
+        if not self.close_test_dist or not movers:
+            self._close(tick, out)
+            return
+        self.close_testing = []
+        for v, h in sorted(movers.items()):
+            w, tv, _ = oriented(h, v)
+            direction = math.remainder(bearings[v][w] + tv, 2 * math.pi)
+            out.tasks.append(self._task(v, "openloop", dir=direction, dist=self.close_test_dist, test=1.0, speed=0.15))
+            self.close_tested.add(h.key)
+            self.close_testing.append((v, h))
+        self._goto_phase("closetesting")
+
+    def _phase_closetesting(self, tick: int, out: MissionOutput) -> None:
+        if self._busy():
+            return
+        for v, h in self.close_testing:
+            o = self.obs.get(v)
+            if o is not None and o.info.get("blocked", 0.0) > 0.0:
+                self.marks.add(h.key)
+        self.close_testing = []
+        self._goto_phase("settle")
+
+    def _close(self, tick: int, out: MissionOutput) -> None:
+        """End of APGVGCC^{stage}: Algorithm 6, lines 3–6."""
+        bearings = self._bearings()
+        R, adj = self._complex(bearings)
+        fence = fence_subcomplex(adj, bearings, self.touch, beta=self.beta, marked=self.marks,
+                                 touch_rule=self.touch_rule)
+        sides = [h.key for h in self._open_sides(fence, bearings)]
+        _, whole = self._whole(bearings)
+        res = close_stage(adj, R.triangles(), bearings, fence.obstacle_edges, sides,
+                          self.old_frontier_edges, set(self.kept) | set(self.apgvg_prev), self.touch,
+                          self.n_touch, self.gamma, context_adj=whole)
+        cycle = self.stage
+        for r in res.gvg.vertices:
+            self.kept.setdefault(r, (cycle, "gvg"))
+        for r in res.links:
+            self.kept.setdefault(r, (cycle, "link"))
+        for r in res.stitch:
+            self.kept.setdefault(r, (cycle - 1, "stitch"))
+        for r in res.free:
+            self.kept.pop(r, None)
+        leftover = {r for r in self.free if r not in adj}
+        self.free = {r for r in set(res.free) | leftover if self.failures[r] < self.max_failures}
+        placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
+        stage_count = len(adj) if self.stage_set is not None else len(self.deployed)
+        self.history.append({
+            "cycle": cycle, "robots": stage_count, "apgvg": len(res.gvg.vertices),
+            "corners": len(res.gvg.corners), "segments": len(res.gvg.segments),
+            "frontier": len(res.frontier), "stitch": len(res.stitch), "free": len(res.free),
+            "placed": placed,
+        })
+        if cycle == 1:
+            self.deployments += self.cycles
+        logger.info("APGVGCC %d closed: %s", cycle, self.history[-1])
+        self.stage += 1
+        self.stage_set = set(res.frontier)
+        self.old_frontier_edges = set(res.frontier_edges)
+        self.back_sides = set(res.back_sides)
+        self.back_arcs = dict(res.back_arcs)
+        self.apgvg_prev = res.gvg.vertices
+        self.redundant = set()
+        if finished(res.frontier, self.free) or placed == 0:
+            for r in res.frontier:
+                self.kept.setdefault(r, (cycle, "frontier"))
+            self.final = True
+            self.done = True
+            self._goto_phase("final")
+        else:
+            self._goto_phase("settle")
+        self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
+        out.publish["apgvg"] = self._apgvg_blob()
+
+    def _apgvg_blob(self) -> dict[str, Any]:
+        g = apgvg_graph(self.kept, self.last_edges, stage={r: c for r, (c, _) in self.kept.items()},
+                        role={r: role for r, (_, role) in self.kept.items()})
+        data = to_json(g)
+        data["cycles"] = self.stage - 1
+        data["final"] = self.final
+        return data
+
+    def _publish_complex(self, out: MissionOutput, R: Any, fence: Fence, sides: list[HalfEdge]) -> None:
+        out.publish["complex"] = {
+            "cycle": self.stage,
+            "vertices": sorted(int(v) for v in R.vertices()),
+            "edges": sorted(sorted(e) for e in R.edges()),
+            "frontier": sorted({tuple(sorted(h.edge)) for h in sides}),
+            "obstacle": sorted(sorted(e) for e in fence.obstacle_edges),
+            "kept": sorted(self.kept),
+        }
+
+    def summary(self) -> dict[str, Any]:
+        base = super().summary()
+        base.update({
+            "robots_used": len(self.deployed | self.failed),
+            "apgvg_cycles": self.stage - 1,
+            "deployments": self.deployments if self.stage > 1 else self.cycles,
+            "follows": self.follows,
+            "kept": sorted(self.kept),
+            "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},
+            "free": sorted(self.free),
+            "history": self.history,
+            "apgvg": self._apgvg_blob(),
+            "done": self.final,
+        })
+        return base

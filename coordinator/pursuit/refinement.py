@@ -1,0 +1,159 @@
+"""Refinement of an abstract plan into a pursuer strategy (dissertation §6.3.2).
+
+For each abstract transition (s, L) →ρ (s′, L′) of the plan, a breadth-first search inside s
+("forward search inside each abstraction state", the first method of §6.3.2) goes from the
+current configuration to a boundary configuration b that has a stored move b → b′ with
+γ(b′) = s′ and exactly this ρ; then the move is taken. Inside s only bijective moves are
+used (the stored non-bijective moves of s with itself are excluded), so the contamination is
+carried along unchanged in labels. Where s has non-trivial monodromy the search runs over
+(configuration, label set) pairs and transports the labels of every move, so it reaches b
+with the label set ``pre`` that the plan applies ρ to.
+
+The result is a sequence of multisets in which consecutive entries differ by one pursuer
+moving along one edge.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import deque
+from collections.abc import Sequence
+from functools import lru_cache
+
+import numpy as np
+
+from .abstraction import Abstraction
+from .configuration import Config, adjacent, support
+from .planning import AbstractPlan
+from .transition import evader_components, match_components
+
+__all__ = ["RefinementError", "refine"]
+
+logger = logging.getLogger(__name__)
+
+
+class RefinementError(RuntimeError):
+    """The abstraction is inconsistent with the graph (a bug, never bad input)."""
+
+
+class _Refiner:
+    def __init__(self, ab: Abstraction) -> None:
+        self.ab = ab
+        self.size = ab.space.size
+        self.self_moves: dict[int, set[int]] = {}
+        graph = ab.graph
+
+        @lru_cache(maxsize=1 << 16)
+        def cc(occupied: int) -> tuple[int, ...]:
+            return evader_components(graph, occupied)
+
+        self.cc = cc
+
+    def blocked(self, s: int) -> set[int]:
+        """Keys p*P+q of the non-bijective moves of s with itself (both orientations)."""
+        got = self.self_moves.get(s)
+        if got is None:
+            mv = self.ab.moves
+            sel = np.flatnonzero((mv["gp"] == s) & (mv["gq"] == s))
+            p, q = mv["p"][sel], mv["q"][sel]
+            got = set((p * self.size + q).tolist()) | set((q * self.size + p).tolist())
+            self.self_moves[s] = got
+        return got
+
+    def targets(self, s: int, s2: int, rho: int) -> dict[int, int]:
+        """Boundary configurations b of s (ranks) → b′ with γ(b′) = s2 through ``rho``."""
+        mv = self.ab.moves
+        out: dict[int, int] = {}
+        f = np.flatnonzero((mv["gp"] == s) & (mv["gq"] == s2) & (mv["fwd"] == rho))
+        for b, b2 in zip(mv["p"][f].tolist(), mv["q"][f].tolist()):
+            out.setdefault(b, b2)
+        r = np.flatnonzero((mv["gq"] == s) & (mv["gp"] == s2) & (mv["rev"] == rho))
+        for b, b2 in zip(mv["q"][r].tolist(), mv["p"][r].tolist()):
+            out.setdefault(b, b2)
+        return out
+
+    def transport(self, p: Config, q: Config, labels: int) -> int:
+        """Labels of the contamination after the bijective move p → q (frames of γ)."""
+        ab = self.ab
+        sigma = match_components(self.cc(support(p)), self.cc(support(q)))
+        if sigma is None:
+            raise RefinementError(f"move {p} -> {q} is not bijective")
+        fp = ab.perms[int(ab.phi[ab.space.rank(p)])]
+        fq = ab.perms[int(ab.phi[ab.space.rank(q)])]
+        back = [0] * len(fp)
+        for i, lab in enumerate(fp):
+            back[lab] = i
+        out = 0
+        for lab in range(len(fp)):
+            if (labels >> lab) & 1:
+                out |= 1 << fq[sigma[back[lab]]]
+        return out
+
+    def search(self, start: Config, labels: int, s: int, pre: int, goal: dict[int, int]) -> tuple[list[Config], int]:
+        """Shortest path inside s from ``start`` to a boundary configuration with label set ``pre``."""
+        ab = self.ab
+        space, gamma, size = ab.space, ab.gamma, self.size
+        blocked = self.blocked(s)
+        mono = bool(ab.generators.get(s))
+        if not mono and labels != pre:
+            raise RefinementError(f"state {s} has trivial monodromy but labels {labels} != {pre}")
+        r0 = space.rank(start)
+        key0 = (start, labels if mono else 0)
+        parent: dict[tuple[Config, int], tuple[Config, int] | None] = {key0: None}
+        queue = deque([key0])
+        found = None
+        while queue:
+            key = queue.popleft()
+            cfg, lab = key
+            rk = space.rank(cfg) if cfg != start else r0
+            if rk in goal and (not mono or lab == pre):
+                found = key
+                break
+            for nxt in adjacent(ab.graph, cfg):
+                rn = space.rank(nxt)
+                if int(gamma[rn]) != s or rk * size + rn in blocked:
+                    continue
+                lab2 = self.transport(cfg, nxt, lab) if mono else 0
+                k2 = (nxt, lab2)
+                if k2 not in parent:
+                    parent[k2] = key
+                    queue.append(k2)
+        if found is None:
+            raise RefinementError(f"no boundary configuration reachable inside state {s}")
+        path = []
+        k: tuple[Config, int] | None = found
+        while k is not None:
+            path.append(k[0])
+            k = parent[k]
+        path.reverse()
+        return path, goal[space.rank(found[0])]
+
+
+def refine(ab: Abstraction, plan: AbstractPlan, start: Sequence[int]) -> list[Config]:
+    """Concrete configurations p_0 = p_I … p_T realising ``plan`` (§6.3.2).
+
+    Parameters
+    ----------
+    ab : Abstraction
+    plan : AbstractPlan
+        From :func:`~.planning.plan_abstract` with the same ``start``.
+    start : sequence of int
+        p_I.
+
+    Returns
+    -------
+    list of Config
+        Sorted tuples; consecutive ones differ by one pursuer moving along one edge.
+    """
+    rf = _Refiner(ab)
+    cur: Config = tuple(sorted(start))
+    labels = plan.start_labels
+    out: list[Config] = [cur]
+    for step in plan.steps:
+        goal = rf.targets(step.state, step.target, step.rho)
+        path, b2 = rf.search(cur, labels, step.state, step.pre, goal)
+        out.extend(path[1:])
+        cur = ab.space.unrank(b2)
+        out.append(cur)
+        labels = step.post
+    return out

@@ -1,0 +1,311 @@
+"""Agent side of the coverage mission (dissertation §3.3): bearing-only motion primitives.
+
+A robot knows only its own sensor frame: bearings to visible robots (and to the base
+beacon, :data:`swarm_msgs.BASE_ID`) in its own frame, and touch sectors. The coordinator
+(:mod:`coordinator.coverage.mission`) sends one task at a time:
+
+``goto``
+    Visual homing (eq. 2.6, :mod:`swarm_agents.controllers.visual_homing`) to the desired
+    bearings ``waypoints[-1]`` (``(reference_id, bearing)`` pairs in this robot's frame).
+    Only references in sight are used, so references that move (robots pushed along the
+    same path, §3.3.2) or appear/disappear along the way are handled; ``ids`` are robots
+    never to reference (the frontier robot moving into the unknown). With one reference
+    left the law still acts on that one; with none the robot drives back along its
+    odometry until a reference is seen again (single-file passages).
+    With ``params['odo_bearing']`` the start point of the task, tracked by odometry, is
+    one more reference (the desired bearing from the goal back to the start point).
+``openloop``
+    Drive ``dist`` metres in direction ``dir`` (own frame; relative to the bearing of
+    ``ids[0]`` at the start when ``rel`` = 1) by odometry. ``test`` = 1 makes it the test
+    drive of §3.3.1 case iv: go, come back, report ``blocked``. ``back_on_loss`` = 1 drives
+    back when the single visual link to ``ids[0]`` is lost until it returns.
+``scale``
+    Scale correction (§3.3.2): move away from the references ``ids`` (opposite to their
+    mean bearing) until a link breaks, then back until every link has returned, plus a
+    margin ``eps`` (m).
+``hold`` / ``release``
+    Stand still.
+
+Every velocity passes through the touch projection of §3.3.2 (Fig 3.9b,
+:mod:`swarm_agents.controllers.obstacle_slide`), so a robot touching an obstacle slides
+along it. Status: ``depot`` (not deployed), ``idle``, ``moving``, ``arrived``, ``stuck``;
+``info`` echoes the task number ``task_n`` (``params['n']``), ``blocked``, the odometry
+distance ``odo`` (m) from the start of the task, and the touch sectors felt near the end of
+the task as a bit mask ``touch_mask`` (obstacle contacts only).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+
+from swarm_agents.behaviours.base import Action, Behaviour
+from swarm_agents.controllers.obstacle_slide import obstacle_directions, sector_centres, slide_velocity
+from swarm_agents.controllers.visual_homing import homing_velocity, rms_bearing_error
+from swarm_msgs import SensorFrame, Task
+
+__all__ = ["CoverageBehaviour"]
+
+_DONE = ("arrived", "stuck")
+_START = -1  # pseudo reference ID: the point where the current task started (odometry)
+
+
+class CoverageBehaviour(Behaviour):
+    """Bearing-only motion primitives of the coverage mission (see the module docstring).
+
+    Mission parameters read from ``config["mission"]`` (all optional): ``homing_gain``
+    (1/s, default 1.5), ``arrive_tol`` (rad, 0.03), ``arrive_ticks`` (6), ``stall_ticks``
+    (50), ``goto_timeout`` (s, 90), ``bearing_filter`` (EMA weight of a new bearing, 0.5),
+    ``scale_speed`` (m/s, 0.08), ``scale_eps`` (m, 0.03), ``scale_max`` (m, 0.8).
+    """
+
+    def __init__(self, robot_id: int, config: Mapping[str, Any], rng: np.random.Generator) -> None:
+        super().__init__(robot_id, config, rng)
+        m = dict(config.get("mission", {}) or {})
+        self.max_speed = float((config.get("robots", {}) or {}).get("max_speed", 0.3))
+        self.gain = float(m.get("homing_gain", 1.5))
+        self.tol = float(m.get("arrive_tol", 0.03))
+        self.arrive_ticks = int(m.get("arrive_ticks", 6))
+        self.stall_ticks = int(m.get("stall_ticks", 50))
+        self.goto_timeout = float(m.get("goto_timeout", 90.0))
+        self.alpha = float(m.get("bearing_filter", 0.5))
+        self.scale_speed = float(m.get("scale_speed", 0.08))
+        self.scale_eps = float(m.get("scale_eps", 0.03))
+        self.scale_max = float(m.get("scale_max", 0.8))
+        self._filt: dict[int, tuple[float, float]] = {}
+        self._reset_task_state()
+
+    # ------------------------------------------------------------------ bookkeeping
+    def _reset_task_state(self) -> None:
+        self.status = "idle"
+        self.phase = "start"
+        self.t_task = 0.0
+        self.odo = [0.0, 0.0]
+        self.good = 0
+        self.best = math.inf
+        self.since_best = 0
+        self.blocked = 0
+        self.block_ticks = 0
+        self.dir = 0.0
+        self.refs: tuple[int, ...] = ()
+        self.touch_mask = 0
+        self.touch_hist: list[int] = []
+        self.last_v = (0.0, 0.0)
+
+    def on_task(self, task: Task) -> None:
+        super().on_task(task)
+        self._reset_task_state()
+        self.status = "idle" if task.kind in ("hold", "release") else "moving"
+
+    def _filter(self, frame: SensorFrame) -> dict[int, float]:
+        seen = dict(frame.neighbours)
+        # Lighter filtering while moving fast (less lag), heavier near the goal (less noise).
+        a = self.alpha if math.hypot(*self.last_v) > 0.1 else 0.5 * self.alpha
+        new: dict[int, tuple[float, float]] = {}
+        for rid, b in seen.items():
+            c, s = math.cos(b), math.sin(b)
+            old = self._filt.get(rid)
+            if old is not None:
+                c, s = (1 - a) * old[0] + a * c, (1 - a) * old[1] + a * s
+            new[rid] = (c, s)
+        self._filt = new
+        return {rid: math.atan2(s, c) for rid, (c, s) in new.items()}
+
+    def _info(self) -> dict[str, float]:
+        n = float(self.task.params.get("n", 0.0)) if self.task is not None else 0.0
+        return {"task_n": n, "blocked": float(self.blocked), "touch_mask": float(self.touch_mask),
+                "odo": math.hypot(*self.odo)}
+
+    def _finish(self, status: str) -> tuple[float, float]:
+        self.status = status
+        self.touch_mask = 0
+        for m in self.touch_hist[-10:]:
+            self.touch_mask |= m
+        return 0.0, 0.0
+
+    # ------------------------------------------------------------------ step
+    def step(self, frame: SensorFrame, dt: float) -> Action:
+        if not frame.deployed:
+            self._filt = {}
+            return Action(status="depot", info=self._info())
+        bearings = self._filter(frame)
+        contacts = obstacle_directions(frame.touch, [b for _, b in frame.neighbours])
+        if frame.touch:
+            centres = sector_centres(len(frame.touch))
+            mask = 0
+            for k, c in enumerate(centres):
+                if any(abs(math.remainder(c - d, 2 * math.pi)) < 1e-9 for d in contacts):
+                    mask |= 1 << k
+            self.touch_hist.append(mask)
+            del self.touch_hist[:-20]
+        task = self.task
+        v = (0.0, 0.0)
+        if task is not None and self.status not in _DONE and task.kind not in ("hold", "release"):
+            self.t_task += dt
+            if task.kind == "goto":
+                v = self._goto(task, bearings, contacts)
+            elif task.kind == "openloop":
+                v = self._openloop(task, bearings, contacts)
+            elif task.kind == "scale":
+                v = self._scale(task, bearings, contacts)
+            else:
+                v = self._finish("arrived")
+        if v != (0.0, 0.0):
+            v = slide_velocity(v, contacts)
+            n = math.hypot(*v)
+            if n > self.max_speed:
+                v = (v[0] * self.max_speed / n, v[1] * self.max_speed / n)
+        self.odo[0] += v[0] * dt
+        self.odo[1] += v[1] * dt
+        self.last_v = v
+        status = self.status
+        if task is None or task.kind in ("hold", "release"):
+            status = "idle"
+        return Action(vx=v[0], vy=v[1], status=status, info=self._info())
+
+    # ------------------------------------------------------------------ primitives
+    def _blocked_towards(self, want: tuple[float, float], contacts: list[float]) -> bool:
+        """Touch in the way: the slide keeps < 30 % of the wanted speed (for 5 ticks)."""
+        n = math.hypot(*want)
+        if n < 1e-6 or not contacts:
+            self.block_ticks = 0
+            return False
+        u = slide_velocity(want, contacts)
+        along = (u[0] * want[0] + u[1] * want[1]) / n
+        self.block_ticks = self.block_ticks + 1 if along < 0.3 * n else 0
+        return self.block_ticks >= 5
+
+    def _goto(self, task: Task, bearings: dict[int, float], contacts: list[float]) -> tuple[float, float]:
+        desired = {rid: b for rid, b in (task.waypoints[-1] if task.waypoints else ()) if rid not in task.ids}
+        seen = {rid: bearings[rid] for rid in desired if rid in bearings}
+        if "odo_bearing" in task.params:
+            # The start point as a reference, located by odometry (open-loop part, §3.3.2).
+            desired[_START] = float(task.params["odo_bearing"])
+            n = math.hypot(*self.odo)
+            seen[_START] = math.atan2(-self.odo[1], -self.odo[0]) if n > 0.02 else desired[_START] + math.pi
+        if not desired:
+            return self._finish("arrived")
+        if not seen:
+            # Lost every reference: drive back along the odometry until one returns.
+            if self.t_task > self.goto_timeout or math.hypot(*self.odo) < 0.02:
+                return self._finish("stuck")
+            back = (-self.odo[0], -self.odo[1])
+            n = math.hypot(*back)
+            s = min(self.max_speed, 0.5 * n + 0.05)
+            return back[0] / n * s, back[1] / n * s
+        err = rms_bearing_error(seen, desired)
+        v = homing_velocity(seen, desired, gain=self.gain, max_speed=self.max_speed)
+        tol = self.tol * (1.0 if len(seen) > 1 else 0.5)
+        self.good = self.good + 1 if err < tol else 0
+        if self.good >= self.arrive_ticks:
+            return self._finish("arrived")
+        if err < self.best - 0.002:
+            self.best, self.since_best = err, 0
+        else:
+            self.since_best += 1
+        if self.since_best > 25 and err < 2 * tol:
+            return self._finish("arrived")
+        if (self._blocked_towards(v, contacts) or contacts) and self.since_best > 15:
+            self.blocked = 1
+            return self._finish("stuck")
+        if self.since_best > self.stall_ticks:
+            return self._finish("arrived" if err < 3 * self.tol else "stuck")
+        if self.t_task > self.goto_timeout:
+            return self._finish("stuck")
+        return v
+
+    def _openloop(self, task: Task, bearings: dict[int, float], contacts: list[float]) -> tuple[float, float]:
+        p = task.params
+        speed = min(self.max_speed, float(p.get("speed", self.max_speed)))
+        dist = float(p.get("dist", 0.3))
+        ref = task.ids[0] if task.ids else None
+        if self.phase == "start":
+            d = float(p.get("dir", 0.0))
+            if p.get("rel", 0.0) and ref is not None and ref in bearings:
+                d += bearings[ref]
+            self.dir = d
+            self.phase = "out"
+        ux, uy = math.cos(self.dir), math.sin(self.dir)
+        progress = self.odo[0] * ux + self.odo[1] * uy
+        if self.phase == "out":
+            if p.get("back_on_loss", 0.0) and ref is not None and ref not in bearings:
+                self.phase = "regain"
+            elif self._blocked_towards((ux, uy), contacts):
+                self.blocked = 1
+                if p.get("test", 0.0):
+                    self.phase = "back"
+                else:
+                    return self._finish("stuck")
+            elif progress >= dist:
+                if p.get("test", 0.0):
+                    self.phase = "back"
+                else:
+                    return self._finish("arrived")
+            else:
+                return ux * speed, uy * speed
+        if self.phase == "regain":
+            if ref in bearings:
+                self.phase = "margin"
+                self.odo = [0.0, 0.0]
+            elif progress < -dist:
+                return self._finish("stuck")
+            else:
+                return -ux * speed, -uy * speed
+        if self.phase == "margin":
+            if -(self.odo[0] * ux + self.odo[1] * uy) >= self.scale_eps:
+                return self._finish("arrived")
+            return -ux * speed, -uy * speed
+        if self.phase == "back":
+            if progress <= 0.0 or self.t_task > self.goto_timeout:
+                return self._finish("arrived")
+            return -ux * speed, -uy * speed
+        return self._finish("arrived")
+
+    def _scale(self, task: Task, bearings: dict[int, float], contacts: list[float]) -> tuple[float, float]:
+        if self.phase == "start":
+            self.refs = tuple(r for r in task.ids if r in bearings)
+            if not self.refs:
+                return self._finish("arrived")
+            self.phase = "out"
+        speed = min(self.max_speed, float(task.params.get("speed", self.scale_speed)))
+        seen = [bearings[r] for r in self.refs if r in bearings]
+        if self.phase == "out":
+            if len(seen) < len(self.refs):
+                self.phase = "back"
+            else:
+                mx = sum(math.cos(b) for b in seen)
+                my = sum(math.sin(b) for b in seen)
+                n = math.hypot(mx, my)
+                if n < 1e-6:
+                    return self._finish("arrived")
+                want = (-mx / n, -my / n)
+                if self._blocked_towards(want, contacts) or math.hypot(*self.odo) > self.scale_max:
+                    return self._finish("arrived")
+                return want[0] * speed, want[1] * speed
+        if self.phase == "back":
+            if len(seen) == len(self.refs):
+                self.phase = "margin"
+                self.odo = [0.0, 0.0]
+            else:
+                # Towards the references still in sight; if none, reverse the last motion.
+                if seen:
+                    mx = sum(math.cos(b) for b in seen)
+                    my = sum(math.sin(b) for b in seen)
+                else:
+                    mx, my = -self.last_v[0], -self.last_v[1]
+                n = math.hypot(mx, my)
+                if n < 1e-9 or self.t_task > self.goto_timeout:
+                    return self._finish("arrived")
+                return mx / n * speed, my / n * speed
+        if self.phase == "margin":
+            if math.hypot(*self.odo) >= self.scale_eps:
+                return self._finish("arrived")
+            mx = sum(math.cos(b) for b in seen)
+            my = sum(math.sin(b) for b in seen)
+            n = math.hypot(mx, my)
+            if n < 1e-9:
+                return self._finish("arrived")
+            return mx / n * speed, my / n * speed
+        return self._finish("arrived")

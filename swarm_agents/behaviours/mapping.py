@@ -1,0 +1,98 @@
+"""Agent side of the topological-mapping mission (dissertation §4.2.2, Algorithm 6).
+
+A robot of the mapping mission does everything a coverage robot does (``goto``,
+``openloop``, ``scale``, ``hold``: :class:`~swarm_agents.behaviours.coverage.CoverageBehaviour`)
+plus one task kind for the transport of redeployable robots to the new frontier:
+
+``follow``
+    Travel along a chain of robots (:mod:`swarm_agents.controllers.chain_follow`). The
+    chain is ``[w[0][0] for w in task.waypoints]`` (each waypoint names one robot; its
+    bearing is unused). The task ends ``arrived`` when at least ``min_refs`` (param,
+    default 2) of the robots in ``task.ids`` are in sight — enough references for homing
+    at the destination — or when the robot touches the last chain robot. With no chain
+    robot in sight it drives back along its odometry to where it last saw one; after
+    ``follow_timeout`` seconds (param, default 240) it ends ``stuck``.
+
+Bearings and velocities are in the robot's own frame; nothing else is known to it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+
+from swarm_agents.behaviours.base import Action
+from swarm_agents.behaviours.coverage import CoverageBehaviour
+from swarm_agents.controllers.chain_follow import chain_follow
+from swarm_msgs import SensorFrame, Task
+
+__all__ = ["MappingBehaviour"]
+
+
+class MappingBehaviour(CoverageBehaviour):
+    """Coverage primitives plus ``follow`` (see the module docstring).
+
+    Extra mission parameters: ``follow_speed`` (m/s, default: the robot's max speed),
+    ``follow_timeout`` (s, 240).
+    """
+
+    def __init__(self, robot_id: int, config: Mapping[str, Any], rng: np.random.Generator) -> None:
+        super().__init__(robot_id, config, rng)
+        m = dict(config.get("mission", {}) or {})
+        self.follow_speed = float(m.get("follow_speed", self.max_speed))
+        self.follow_timeout = float(m.get("follow_timeout", 240.0))
+        self._reset_follow()
+
+    def _reset_follow(self) -> None:
+        self.chain_index = 0
+        self.seen_odo = (0.0, 0.0)  # odometry where a chain robot was last in sight
+
+    def on_task(self, task: Task) -> None:
+        super().on_task(task)
+        self._reset_follow()
+
+    def step(self, frame: SensorFrame, dt: float) -> Action:
+        task = self.task
+        if task is None or task.kind != "follow" or not frame.deployed:
+            return super().step(frame, dt)
+        bearings = self._filter(frame)
+        v = (0.0, 0.0)
+        if self.status not in ("arrived", "stuck"):
+            self.t_task += dt
+            v = self._follow(task, bearings, frame.touch)
+        n = math.hypot(*v)
+        if n > self.max_speed:
+            v = (v[0] * self.max_speed / n, v[1] * self.max_speed / n)
+        self.odo[0] += v[0] * dt
+        self.odo[1] += v[1] * dt
+        self.last_v = v
+        info = self._info()
+        info["chain_index"] = float(self.chain_index)
+        return Action(vx=v[0], vy=v[1], status=self.status, info=info)
+
+    def _follow(self, task: Task, bearings: dict[int, float], touch: tuple[bool, ...]) -> tuple[float, float]:
+        chain = [w[0][0] for w in task.waypoints if w]
+        need = int(task.params.get("min_refs", 2))
+        if task.ids and sum(1 for r in task.ids if r in bearings) >= need:
+            return self._finish("arrived")
+        if not chain:
+            return self._finish("arrived")
+        if self.t_task > self.follow_timeout:
+            return self._finish("stuck")
+        speed = min(self.max_speed, float(task.params.get("speed", self.follow_speed)))
+        orbit = -1 if task.params.get("orbit", 1.0) < 0 else 1
+        s = chain_follow(bearings, chain, self.chain_index, touch, speed, orbit)
+        self.chain_index = s.index
+        if s.at_end:
+            return self._finish("arrived")
+        if not s.lost:
+            self.seen_odo = (self.odo[0], self.odo[1])
+            return s.vx, s.vy
+        back = (self.seen_odo[0] - self.odo[0], self.seen_odo[1] - self.odo[1])
+        d = math.hypot(*back)
+        if d < 0.02:
+            return self._finish("stuck")  # back where a chain robot was seen, still none
+        k = min(speed, 0.5 * d + 0.05) / d
+        return back[0] * k, back[1] * k

@@ -1,0 +1,66 @@
+"""The mapping mission (dissertation §4.2, Algorithm 6) end to end in-process on mapping-quick:
+the kept robots' Rips sub-complex at their true positions is connected, its β1 equals the
+number of holes of the free space, and every kept robot is within r_v of the medial axis."""
+
+from __future__ import annotations
+
+import itertools
+
+import networkx as nx
+import numpy as np
+import pytest
+from scipy.spatial import Voronoi
+from shapely.geometry import LineString, Point
+
+from coordinator.mapping.redundant import z2_beta1
+
+pytest.importorskip("world_server.world")
+
+
+@pytest.fixture()
+def registered(monkeypatch: pytest.MonkeyPatch) -> None:
+    from coordinator.missions import MISSIONS
+    from swarm_agents.behaviours import BEHAVIOURS
+
+    monkeypatch.setitem(MISSIONS, "mapping", MISSIONS.get("mapping", "coordinator.mapping.mission:MappingMission"))
+    monkeypatch.setitem(BEHAVIOURS, "mapping", BEHAVIOURS.get("mapping", "swarm_agents.behaviours.mapping:MappingBehaviour"))
+
+
+def medial_axis_samples(poly, step: float = 0.05, clearance: float = 0.2) -> np.ndarray:
+    rings = [poly.exterior, *poly.interiors]
+    pts = np.array([r.interpolate(t).coords[0] for r in rings for t in np.arange(0.0, r.length, step)])
+    vor = Voronoi(pts)
+    return np.array([v for v in vor.vertices if poly.contains(Point(v)) and poly.boundary.distance(Point(v)) > clearance])
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_mapping_quick_builds_one_loop_on_the_medial_axis(registered: None) -> None:
+    from swarm_runtime.inproc import InprocRun
+    from swarm_runtime.scenario import load_scenario
+
+    sc = load_scenario("mapping-quick", {"run.seed": 42})  # about 5 min in-process
+    run = InprocRun(sc)
+    while run.world.tick < int(sc["run"]["max_ticks"]) and not run.done:
+        run.step()
+    assert run.done
+    summary = run.mission.summary()
+    assert summary["done"] and summary["apgvg_cycles"] >= 2
+    assert summary["robots_used"] <= sc["robots"]["count"]
+    kept = summary["kept"]
+    st = run.world.state()
+    xy = {int(i): np.asarray(p) for i, p in zip(st["ids"], st["xy"])}
+    r_v = float(sc["sensing"]["r_v"])
+    poly = run.map.polygon
+    graph = nx.Graph()
+    graph.add_nodes_from(kept)
+    graph.add_edges_from(
+        (a, b) for a, b in itertools.combinations(kept, 2)
+        if np.hypot(*(xy[a] - xy[b])) < r_v and poly.covers(LineString([tuple(xy[a]), tuple(xy[b])]))
+    )
+    tri = [frozenset(c) for c in nx.enumerate_all_cliques(graph) if len(c) == 3]
+    assert nx.is_connected(graph)
+    assert z2_beta1(set(graph), [frozenset(e) for e in graph.edges()], tri) == run.map.n_holes
+    axis = medial_axis_samples(poly)
+    for r in kept:
+        assert float(np.min(np.hypot(*(axis - xy[r]).T))) <= r_v

@@ -1,0 +1,173 @@
+"""world_server.truth: coverage, hexagonal count, holes, medial axis, contamination."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from swarm_maps.catalogue import CATALOGUE
+from swarm_maps.model import WorldMap
+from world_server.truth import (
+    ContaminationTracker,
+    VisibilityRaster,
+    betti_numbers,
+    coverage_fraction,
+    distance_to_medial_axis,
+    hex_lattice,
+    hex_packing_count,
+    hole_count,
+    medial_axis,
+)
+
+SQUARE = WorldMap("sq", ((0, 0), (4, 0), (4, 4), (0, 4)), (), {"source": (2, 2)})
+# the table of test_maps.EXPECTED_OBSTACLES, by construction of each map
+EXPECTED_OBSTACLES = {
+    "open-rect": 0, "structured": 4, "simple-entrance": 3, "office": 3, "pe-tree": 0, "pe-ladder": 2,
+    "pe-grid": 12, "pe-hallway": 3, "quick-room": 0, "quick-loop": 1,
+}
+
+
+def test_one_robot_in_an_open_square_covers_pi_r2_over_area() -> None:
+    for r in (0.5, 1.0, 1.5):
+        f = coverage_fraction(SQUARE, [[2.0, 2.0]], r_v=r, resolution=0.02)
+        assert f == pytest.approx(math.pi * r * r / 16.0, rel=0.01)
+
+
+def test_walls_block_coverage() -> None:
+    m = CATALOGUE["quick-loop"][0]()  # obstacle x 1.9..3.1, y 1.65..2.85
+    vr = VisibilityRaster(m, 0.05)
+    seen = vr.seen(np.array([[1.5, 2.25]]), 3.0)
+    cells = vr.cells[seen]
+    assert not np.any((cells[:, 0] > 3.2) & (np.abs(cells[:, 1] - 2.25) < 0.3))  # shadow behind it
+    # exact oracle: cells whose segment to the robot crosses no wall (shapely)
+    lines = shapely.linestrings(np.stack([np.broadcast_to([1.5, 2.25], vr.cells.shape), vr.cells], axis=1))
+    near = np.hypot(*(vr.cells - [1.5, 2.25]).T) <= 3.0
+    truth = near & ~shapely.intersects(lines, m.polygon.boundary)
+    assert np.array_equal(seen, truth)
+
+
+def test_full_coverage_and_empty_swarm() -> None:
+    pts = hex_lattice(SQUARE, 1.0)
+    assert coverage_fraction(SQUARE, pts, r_v=1.0, resolution=0.05) == 1.0
+    assert coverage_fraction(SQUARE, np.zeros((0, 2)), r_v=1.0) == 0.0
+
+
+def test_hex_packing_count() -> None:
+    assert hex_packing_count(67.45, 1.0) == 78  # Fig 3.10
+    assert hex_packing_count(4 * math.sqrt(3) / 2, 2.0) == 1
+    # an overlaid lattice loses part of a row/column at the walls: within 10 % of the area count
+    assert 70 <= len(hex_lattice(CATALOGUE["open-rect"][0](), 1.0)) <= 78
+    with pytest.raises(ValueError):
+        hex_packing_count(1.0, 0.0)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_OBSTACLES))
+def test_hole_count_of_built_in_maps_equals_obstacles(name: str) -> None:
+    m = CATALOGUE[name][0]()
+    assert hole_count(m) == EXPECTED_OBSTACLES[name] == m.n_holes
+    assert betti_numbers(m)[0] == 1
+
+
+def test_hole_count_of_random_maps() -> None:
+    for seed in range(3):
+        m = CATALOGUE["random-rect"][0](d=1.0, o=0.3, seed=seed)
+        assert hole_count(m) == m.n_holes > 3
+
+
+def test_medial_axis_of_a_corridor_is_its_centre_line() -> None:
+    m = WorldMap("c", ((0, 0), (6, 0), (6, 1), (0, 1)), (), {})
+    ax = medial_axis(m, spacing=0.02)
+    mid = ax.points[(ax.points[:, 0] > 0.6) & (ax.points[:, 0] < 5.4)]
+    assert len(mid) > 100
+    assert np.all(np.abs(mid[:, 1] - 0.5) < 0.02)
+    assert np.allclose(ax.radius[(ax.points[:, 0] > 0.6) & (ax.points[:, 0] < 5.4)], 0.5, atol=0.02)
+    d = distance_to_medial_axis(m, [[3.0, 0.5], [3.0, 0.9]], spacing=0.02)
+    assert d[0] < 0.02 and d[1] == pytest.approx(0.4, abs=0.02)
+
+
+def test_medial_axis_goes_around_an_obstacle() -> None:
+    m = CATALOGUE["quick-loop"][0]()
+    ax = medial_axis(m)
+    # between the obstacle (x 1.9..3.1) and the south wall (y 0) the axis runs at y = 1.65/2
+    south = ax.points[(ax.points[:, 0] > 2.2) & (ax.points[:, 0] < 2.8) & (ax.points[:, 1] < 1.65)]
+    assert len(south) and np.all(np.abs(south[:, 1] - 0.825) < 0.05)
+    # every axis point is (nearly) equidistant from two walls: its clearance equals the disc radius
+    assert np.all(ax.radius > 0)
+
+
+def corridor() -> WorldMap:
+    return WorldMap("c", ((0, 0), (8, 0), (8, 1), (0, 1)), (), {"source": (0.5, 0.5)})
+
+
+def test_corridor_swept_by_one_observer_ends_clear() -> None:
+    tr = ContaminationTracker(corridor(), resolution=0.05, r=1.0)
+    first = tr.update([[0.5, 0.5]])
+    assert 0.7 < first < 0.9
+    for x in np.arange(0.5, 7.55, 0.1):
+        f = tr.update([[x, 0.5]])
+    assert f == 0.0
+    assert tr.contaminated_grid().sum() == 0
+
+
+def test_stationary_observer_leaves_corridor_contaminated() -> None:
+    tr = ContaminationTracker(corridor(), resolution=0.05, r=1.0)
+    for _ in range(50):
+        f = tr.update([[0.5, 0.5]])
+    assert f == pytest.approx(first_fraction := tr.fraction) and 0.7 < first_fraction < 0.9
+
+
+def test_walking_back_lets_contamination_return() -> None:
+    tr = ContaminationTracker(corridor(), resolution=0.05, r=1.0)
+    for x in np.arange(0.5, 4.0, 0.1):
+        tr.update([[x, 0.5]])
+    cleared = tr.fraction
+    assert cleared < 0.6
+    # jump back to the start: the cleared middle is exposed to the contaminated far end
+    f = tr.update([[0.5, 0.5]])
+    assert f > cleared
+
+
+def test_loop_needs_two_pursuers() -> None:
+    """A 1 m wide ring corridor: one pursuer walking round never clears it, two meeting do."""
+    m = WorldMap("ring", ((0, 0), (4, 0), (4, 4), (0, 4)), (((1, 1), (3, 1), (3, 3), (1, 3)),), {})
+
+    def along(points: list[tuple[float, float]], step: float = 0.1) -> list[np.ndarray]:
+        out = []
+        for a, b in zip(points[:-1], points[1:]):
+            n = max(1, int(np.ceil(np.hypot(b[0] - a[0], b[1] - a[1]) / step)))
+            out += [np.array(a) + (np.array(b) - np.array(a)) * t for t in np.arange(n) / n]
+        return out + [np.array(points[-1])]
+
+    loop = along([(0.5, 2.0), (0.5, 3.5), (3.5, 3.5), (3.5, 0.5), (0.5, 0.5), (0.5, 2.0), (0.5, 3.5)])
+    one = ContaminationTracker(m, resolution=0.05, r=1.0)
+    f1 = [one.update([p]) for p in loop]
+    assert min(f1) > 0.2
+    north = along([(0.5, 2.0), (0.5, 3.5), (3.5, 3.5), (3.5, 2.0)])
+    south = along([(0.5, 2.0), (0.5, 0.5), (3.5, 0.5), (3.5, 2.0)])
+    two = ContaminationTracker(m, resolution=0.05, r=1.0)
+    f2 = [two.update([a, b]) for a, b in zip(north, south)]
+    assert f2[-1] == 0.0
+    assert all(x >= y - 1e-12 for x, y in zip(f2, f2[1:]))  # never recontaminates on the way
+
+
+def test_thin_wall_does_not_leak_contamination() -> None:
+    """A 1 cm wall (thinner than a cell) splits two rooms joined by a door at the top.
+
+    Sweeping the narrow left room bottom-up and stopping in front of the door leaves it clear:
+    its unseen part touches the contaminated right room only across the thin wall."""
+    m = WorldMap(
+        "two", ((0, 0), (1.2, 0), (1.2, 2.4), (1.21, 2.4), (1.21, 0), (3, 0), (3, 3), (0, 3)), (),
+        {"source": (0.6, 0.3)},
+    )
+    tr = ContaminationTracker(m, resolution=0.05, r=1.0)
+    for y in np.arange(0.3, 2.61, 0.05):
+        f = tr.update([[0.6, y]])
+    left = tr.raster.cells[:, 0] < 1.2
+    unseen_left = left & ~tr.visible
+    assert unseen_left.sum() > 100  # most of the left room is out of view now ...
+    assert not tr.contaminated[left].any()  # ... and still clear
+    right_low = (tr.raster.cells[:, 0] > 1.21) & (tr.raster.cells[:, 1] < 2.0)
+    assert tr.contaminated[right_low].all() and f > 0.4

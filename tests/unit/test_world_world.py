@@ -1,0 +1,135 @@
+"""world_server.world: the per-tick world (depot, release, cluster, failure, frames, seeds)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from swarm_maps.catalogue import CATALOGUE
+from swarm_maps.model import WorldMap
+from swarm_msgs import BASE_ID, SensorFrame, decode, encode
+from world_server.sensing import SensingParams
+from world_server.world import World
+
+ROOM = CATALOGUE["quick-room"][0]()
+
+
+def test_depot_release_and_base_beacon() -> None:
+    w = World(ROOM, robot_ids=[3, 5], seed=1)
+    f = w.frames()
+    assert set(f) == {3, 5} and not f[3].deployed and not f[5].deployed
+    assert f[3].neighbours == () and f[3].touch == (False,) * 8
+    assert w.base_xy == ROOM.spots["base"]
+    w.release(3)
+    f = w.frames()
+    assert f[3].deployed and not f[5].deployed
+    assert [j for j, _ in f[3].neighbours] == [BASE_ID]
+    st = w.state()
+    assert st["xy"][0] == pytest.approx(ROOM.spots["source"])
+    # the base is behind the source: bearing to it = world angle 0 (east) − heading
+    expect = (0.0 - st["heading"][0] + math.pi) % (2 * math.pi) - math.pi
+    assert f[3].neighbours[0][1] == pytest.approx(expect, abs=4 * math.pi / 72)
+    w.release(3)  # already out: ignored
+    w.release(5)  # source occupied: placed next to it, not on top
+    xy = w.state()["xy"]
+    assert np.linalg.norm(xy[0] - xy[1]) >= 0.1
+    f = w.frames()
+    assert {j for j, _ in f[3].neighbours} == {5, BASE_ID}
+
+
+def test_step_moves_in_the_robot_frame_and_counts_ticks() -> None:
+    w = World(ROOM, robot_ids=[0], seed=2, dt=0.1)
+    w.release(0)
+    h = w.state()["heading"][0]
+    p0 = w.state()["xy"][0].copy()
+    for _ in range(5):
+        w.step({0: (0.2, 0.0)})
+    assert w.tick == 5 and w.time == pytest.approx(0.5)
+    d = w.state()["xy"][0] - p0
+    assert math.atan2(d[1], d[0]) == pytest.approx(h, abs=1e-6) or np.linalg.norm(d) < 0.1
+    f = w.frames()[0]
+    assert f.tick == 5 and f.time == pytest.approx(0.5)
+
+
+def test_commands_accept_objects_and_ignore_unknown_ids() -> None:
+    from swarm_msgs import Command
+
+    w = World(ROOM, robot_ids=[0], seed=2)
+    w.release(0)
+    p0 = w.state()["xy"][0].copy()
+    w.step({0: Command(0, 0, vx=-0.3, vy=0.0), 99: (1.0, 1.0)})
+    w.step({})  # missing command = stop
+    p1 = w.state()["xy"][0].copy()
+    w.step({})
+    assert np.linalg.norm(p1 - p0) > 0.01
+    assert np.allclose(w.state()["xy"][0], p1)
+
+
+def test_cluster_start() -> None:
+    w = World(ROOM, robot_ids=list(range(12)), seed=4, initial="cluster")
+    st = w.state()
+    assert st["deployed"].all()
+    d = np.linalg.norm(st["xy"] - np.array(ROOM.spots["source"]), axis=1)
+    assert d.max() <= 1.0 + 1e-9
+    gaps = np.linalg.norm(st["xy"][:, None] - st["xy"][None], axis=2) + np.eye(12)
+    assert gaps.min() >= 0.1
+    assert ROOM.contains(st["xy"]).all()
+    assert all(f.deployed for f in w.frames().values())
+
+
+def test_failed_robot_disappears_from_bearings_but_blocks() -> None:
+    w = World(ROOM, robot_ids=[0, 1, 2], seed=5, initial="cluster")
+    before = {j for j, _ in w.frames()[0].neighbours}
+    assert 1 in before
+    w.fail(1)
+    f = w.frames()
+    assert 1 not in f
+    assert all(1 not in {j for j, _ in fr.neighbours} for fr in f.values())
+    assert w.state()["failed"].tolist() == [False, True, False]
+
+
+def test_same_seed_same_run_different_seed_different_run() -> None:
+    def run(seed: int) -> tuple[np.ndarray, list]:
+        w = World(ROOM, robot_ids=list(range(6)), seed=seed, initial="cluster")
+        for t in range(20):
+            fr = w.frames()
+            w.step({r: (0.2 * math.cos(t + r), 0.1) for r in fr})
+        return w.state()["xy"], [w.frames()[r].neighbours for r in range(6)]
+
+    a, b, c = run(7), run(7), run(8)
+    assert np.array_equal(a[0], b[0]) and a[1] == b[1]
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_frames_are_stable_within_a_tick_and_encode() -> None:
+    w = World(ROOM, robot_ids=[0, 1], seed=9, initial="cluster")
+    f1 = w.frames()
+    w._frames = None  # force recomputation: the per-tick noise stream gives the same answer
+    f2 = w.frames()
+    assert f1 == f2
+    for fr in f1.values():
+        assert isinstance(fr, SensorFrame)
+        assert decode(encode(fr), SensorFrame) == fr
+
+
+def test_landmarks_and_compass() -> None:
+    params = SensingParams(compass=True, landmark_range=1.0)
+    w = World(CATALOGUE["quick-loop"][0](), robot_ids=[0], seed=3, sensing=params, landmark_delta=1 / math.sqrt(3))
+    assert w.landmarks is not None and w.landmarks.dispersion <= 1 / math.sqrt(3) + 1e-9
+    w.release(0)
+    f = w.frames()[0]
+    assert f.landmarks and f.compass == pytest.approx(w.state()["heading"][0])
+    assert World(ROOM, robot_ids=[0], seed=3).frames()[0].compass is None
+
+
+def test_bad_arguments() -> None:
+    with pytest.raises(ValueError, match="unique"):
+        World(ROOM, robot_ids=[1, 1])
+    with pytest.raises(ValueError, match=str(BASE_ID)):
+        World(ROOM, robot_ids=[BASE_ID])
+    with pytest.raises(ValueError, match="no spot"):
+        World(WorldMap("x", ((0, 0), (1, 0), (1, 1)), (), {}), robot_ids=[0])
+    with pytest.raises(ValueError, match="initial"):
+        World(ROOM, robot_ids=[0], initial="everywhere")

@@ -1,0 +1,329 @@
+"""Rigid-body physics of a swarm of holonomic disc robots (pymunk 7).
+
+Each robot is a disc of radius ``robot_radius`` driven to the commanded velocity every
+substep (kinematic-ish control of a holonomic robot, dissertation §5.1.1: "the robots are
+holonomic"). The velocity is not written directly: Chipmunk integrates positions *before* it
+solves contacts, so a written velocity would carry a robot into a wall. Instead each substep
+applies the force f = m (v_cmd − v) / h, which the velocity integration turns into v_cmd
+*before* the contact solver corrects it. Commands are in the robot's own frame (x forward)
+and rotated by its hidden heading; their norm is clipped to ``max_speed``. A new command
+takes effect one substep (dt / substeps) after it is given.
+
+- **Fixed step.** :meth:`Physics.step` advances ``dt`` in ``substeps`` equal pymunk steps
+  (default: enough that a robot moves at most half its radius per substep, so a robot at
+  full speed cannot tunnel through a wall). Contacts are found after the substep that makes
+  them, so a robot hitting a wall overlaps it by at most one substep of motion before it is
+  pushed back. As a last guard, a robot whose motion in a tick crosses a wall is put back
+  where it was.
+- **Depot.** :meth:`park` removes the body from the space (not sensed, not colliding);
+  :meth:`place` puts it back at a position (DESIGN §6).
+- **Failure.** :meth:`fail` turns the body kinematic with zero velocity: it stays an obstacle
+  that others feel by touch, but it no longer moves (and the sensor ignores it, §3.4.1).
+- **Contacts** are geometric: a robot touches a wall or another live body when the gap is at
+  most ``touch_tolerance`` (default 10 % of the radius); angles are world-frame.
+
+Bodies are read and written with ``pymunk.batch`` (one C call for all bodies), which keeps a
+tick for 1000 robots near a millisecond. Same inputs give the same trajectory.
+
+>>> from swarm_maps.catalogue import CATALOGUE
+>>> ph = Physics(CATALOGUE["quick-room"][0](), dt=0.1)
+>>> ph.add_robot(0, (1.0, 1.0), heading=np.pi / 2)
+>>> ph.set_velocity_local(0, 0.2, 0.0)        # forward = world +y for this heading
+>>> for _ in range(10):
+...     ph.step()
+>>> ids, xy, heading, deployed, failed = ph.state()
+>>> xy.round(2).tolist()        # 1 s at 0.2 m/s, less one substep of actuation lag
+[[1.0, 1.19]]
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+import pymunk.batch as pb
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from swarm_maps.model import WorldMap
+from world_server.geometry import WallIndex
+
+__all__ = ["Physics"]
+
+logger = logging.getLogger(__name__)
+
+_FIELDS_GET = pb.BodyFields.BODY_ID | pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
+_FIELDS_SET = pb.BodyFields.FORCE
+
+
+@dataclass
+class _Robot:
+    rid: int
+    body: pymunk.Body
+    heading: float
+    in_space: bool = False
+    failed: bool = False
+
+
+class Physics:
+    """pymunk world of disc robots inside a :class:`~swarm_maps.model.WorldMap`.
+
+    Parameters
+    ----------
+    world_map : WorldMap
+        Walls (outer wall and obstacle edges become static segments).
+    robot_radius : float
+        Disc radius in metres (default 0.05).
+    max_speed : float
+        Speed limit in m/s (default 0.3); commands are clipped to it.
+    dt : float
+        Tick length in seconds (default 0.1).
+    substeps : int, optional
+        pymunk steps per tick (default: so that one substep moves at most r/2 at max speed).
+    touch_tolerance : float, optional
+        Gap in metres at which a contact is felt (default 0.1 · robot_radius).
+    """
+
+    def __init__(
+        self,
+        world_map: WorldMap,
+        robot_radius: float = 0.05,
+        max_speed: float = 0.3,
+        dt: float = 0.1,
+        substeps: int | None = None,
+        touch_tolerance: float | None = None,
+    ) -> None:
+        if not (robot_radius > 0 and max_speed >= 0 and dt > 0):
+            raise ValueError(
+                f"physics: need robot_radius > 0, max_speed >= 0, dt > 0 (got {robot_radius}, {max_speed}, {dt})"
+            )
+        self.world_map = world_map
+        self.radius = float(robot_radius)
+        self.max_speed = float(max_speed)
+        self.dt = float(dt)
+        self.substeps = substeps or max(1, math.ceil(self.max_speed * self.dt / (0.5 * self.radius)))
+        self.touch_tolerance = 0.1 * self.radius if touch_tolerance is None else float(touch_tolerance)
+        self.walls = WallIndex(world_map.segments(), cell=max(0.25, 10 * self.radius))
+        space = pymunk.Space()
+        space.iterations = 10
+        space.collision_slop = 0.02 * self.radius  # allowed overlap; the default 0.1 m is huge
+        space.damping = 1.0
+        for x1, y1, x2, y2 in world_map.segments():
+            seg = pymunk.Segment(space.static_body, (float(x1), float(y1)), (float(x2), float(y2)), 0.0)
+            seg.friction = 0.0
+            seg.elasticity = 0.0
+            space.add(seg)
+        self.space = space
+        self._robots: list[_Robot] = []
+        self._index: dict[int, int] = {}
+        self._cmd = np.zeros((0, 2))
+        self._xy = np.zeros((0, 2))
+        self._in_space = np.zeros(0, dtype=bool)
+        self._failed = np.zeros(0, dtype=bool)
+        self._heading = np.zeros(0)
+        self._buf = pb.Buffer()
+        self._vbuf = pb.Buffer()
+        self._order_ids: NDArray[np.uint64] | None = None
+        self._order_rows: NDArray[np.int64] = np.zeros(0, dtype=np.int64)
+        self._vel_now = np.zeros((0, 2))
+
+    # ------------------------------------------------------------------ robots
+    def add_robot(self, rid: int, xy: tuple[float, float], heading: float, deployed: bool = True) -> None:
+        """Add robot ``rid`` at ``xy`` (metres) with hidden ``heading`` (radians, world frame)."""
+        rid = int(rid)
+        if rid in self._index:
+            raise ValueError(f"physics: robot {rid} already added")
+        body = pymunk.Body(1.0, float("inf"))
+        body.position = (float(xy[0]), float(xy[1]))
+        shape = pymunk.Circle(body, self.radius)
+        shape.friction = 0.0
+        shape.elasticity = 0.0
+        self._index[rid] = len(self._robots)
+        self._robots.append(_Robot(rid, body, float(heading)))
+        self._cmd = np.vstack([self._cmd, np.zeros((1, 2))])
+        self._xy = np.vstack([self._xy, np.asarray(xy, dtype=float).reshape(1, 2)])
+        self._in_space = np.append(self._in_space, False)
+        self._failed = np.append(self._failed, False)
+        self._heading = np.append(self._heading, float(heading))
+        if deployed:
+            self._enter(self._robots[-1])
+
+    def _robot(self, rid: int) -> _Robot:
+        try:
+            return self._robots[self._index[int(rid)]]
+        except KeyError:
+            raise KeyError(f"physics: unknown robot {rid}") from None
+
+    def _enter(self, r: _Robot) -> None:
+        if not r.in_space:
+            self.space.add(r.body, *r.body.shapes)
+            r.in_space = True
+            self._in_space[self._index[r.rid]] = True
+            self._order_ids = None
+
+    def park(self, rid: int) -> None:
+        """Take robot ``rid`` out of the space (depot): no collisions, not sensed."""
+        r = self._robot(rid)
+        if r.in_space:
+            self.space.remove(r.body, *r.body.shapes)
+            r.in_space = False
+            self._in_space[self._index[r.rid]] = False
+            self._order_ids = None
+        self._cmd[self._index[r.rid]] = 0.0
+
+    def place(self, rid: int, xy: tuple[float, float]) -> None:
+        """Put robot ``rid`` at ``xy`` in the space (leaving the depot, or teleporting)."""
+        r = self._robot(rid)
+        r.body.position = (float(xy[0]), float(xy[1]))
+        r.body.velocity = (0.0, 0.0)
+        self._xy[self._index[r.rid]] = xy
+        if r.in_space:
+            self.space.reindex_shapes_for_body(r.body)
+        else:
+            self._enter(r)
+
+    def fail(self, rid: int) -> None:
+        """Make robot ``rid`` inert: it stops for good and stays an obstacle."""
+        r = self._robot(rid)
+        r.failed = True
+        self._failed[self._index[r.rid]] = True
+        r.body.velocity = (0.0, 0.0)
+        r.body.body_type = pymunk.Body.KINEMATIC
+        self._cmd[self._index[r.rid]] = 0.0
+        self._order_ids = None
+
+    def set_velocity_local(self, rid: int, vx: float, vy: float) -> None:
+        """Command robot ``rid`` with velocity (vx, vy) m/s in its own frame (x forward).
+
+        The command holds until changed; its norm is clipped to ``max_speed``, a non-finite
+        command counts as zero, and failed robots ignore commands.
+        """
+        i = self._index[int(rid)]
+        if self._failed[i]:
+            return
+        vx, vy = float(vx), float(vy)
+        if not (math.isfinite(vx) and math.isfinite(vy)):
+            vx = vy = 0.0
+        speed = math.hypot(vx, vy)
+        if speed > self.max_speed:
+            k = self.max_speed / speed
+            vx, vy = vx * k, vy * k
+        h = self._robots[i].heading
+        c, s = math.cos(h), math.sin(h)
+        self._cmd[i, 0] = c * vx - s * vy
+        self._cmd[i, 1] = s * vx + c * vy
+
+    def set_velocities_local(self, rids: NDArray[np.int64] | list[int] | None, vel: NDArray[np.float64]) -> None:
+        """Vectorised :meth:`set_velocity_local` for robots ``rids`` and (N, 2) local velocities.
+
+        ``rids=None`` means every robot, in the order they were added.
+        """
+        if rids is None:
+            rows = np.arange(len(self._robots))
+        else:
+            rows = np.array([self._index[int(r)] for r in rids], dtype=np.int64)
+        v = np.array(vel, dtype=float).reshape(-1, 2)
+        v[~np.all(np.isfinite(v), axis=1)] = 0.0
+        speed = np.hypot(v[:, 0], v[:, 1])
+        over = speed > self.max_speed
+        v[over] *= (self.max_speed / speed[over])[:, None]
+        h = self._heading[rows]
+        c, s = np.cos(h), np.sin(h)
+        world = np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], axis=1)
+        ok = ~self._failed[rows]
+        self._cmd[rows[ok]] = world[ok]
+
+    # ------------------------------------------------------------------ stepping
+    def _read(self) -> None:
+        """Positions of every body in the space into ``self._xy`` (one batch call)."""
+        self._buf.clear()
+        pb.get_space_bodies(self.space, _FIELDS_GET, self._buf)
+        ids = np.frombuffer(self._buf.int_buf(), dtype=np.uintp).copy()
+        rec = np.frombuffer(self._buf.float_buf(), dtype=np.float64).reshape(-1, 4)
+        pos = rec[:, :2]
+        if self._order_ids is None or not np.array_equal(ids, self._order_ids):
+            lookup = {r.body.id: k for k, r in enumerate(self._robots) if r.in_space}
+            self._order_rows = np.array([lookup.get(int(b), -1) for b in ids], dtype=np.int64)
+            self._order_ids = ids
+        rows = self._order_rows
+        ok = rows >= 0
+        self._xy[rows[ok]] = pos[ok]
+        self._vel_now = rec[:, 2:].copy()
+
+    def _write_forces(self, h: float) -> None:
+        """Forces m (v_cmd − v) / h in native body order (mass 1; ignored by kinematic bodies)."""
+        rows = self._order_rows
+        force = np.zeros((len(rows), 2))
+        ok = rows >= 0
+        force[ok] = (self._cmd[rows[ok]] - self._vel_now[ok]) / h
+        self._force_arr = np.ascontiguousarray(force.ravel())
+        self._vbuf.set_float_buf(self._force_arr)
+        pb.set_space_bodies(self.space, _FIELDS_SET, self._vbuf)
+
+    def step(self) -> None:
+        """Advance one tick of ``dt`` seconds with the current commands."""
+        self._read()
+        before = self._xy.copy()
+        h = self.dt / self.substeps
+        for k in range(self.substeps):
+            if k:
+                self._read()
+            self._write_forces(h)
+            self.space.step(h)
+        self._read()
+        moved = self._in_space & ~self._failed & np.any(self._xy != before, axis=1)
+        if moved.any():
+            rows = np.flatnonzero(moved)
+            crossed = self.walls.blocked(before[rows], self._xy[rows])
+            for k in rows[crossed]:
+                r = self._robots[k]
+                logger.warning("physics: robot %d crossed a wall; put back at (%.3f, %.3f)", r.rid, *before[k])
+                self.place(r.rid, (float(before[k, 0]), float(before[k, 1])))
+
+    # ------------------------------------------------------------------ queries
+    def state(
+        self,
+    ) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_]]:
+        """Ground truth: ``ids (N,), xy (N, 2), heading (N,), deployed (N,), failed (N,)``.
+
+        Robots are in the order they were added; a parked robot's ``xy`` is where it was last.
+        """
+        ids = np.array([r.rid for r in self._robots], dtype=np.int64)
+        return ids, self._xy.copy(), self._heading.copy(), self._in_space.copy(), self._failed.copy()
+
+    def contact_arrays(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """Contacts as arrays ``(row, angle)``: robot row (add order) and world-frame angle.
+
+        One entry per touched wall piece or body, for live (deployed, not failed) robots only;
+        failed and live bodies both count as things to touch.
+        """
+        bodies = np.flatnonzero(self._in_space)
+        if len(bodies) == 0:
+            return np.zeros(0, dtype=np.int64), np.zeros(0)
+        xy = self._xy[bodies]
+        qi, _, wall_ang = self.walls.near(xy, self.radius + self.touch_tolerance)
+        rows = [bodies[qi]]
+        angles = [wall_ang]
+        pairs = cKDTree(xy).query_pairs(2 * self.radius + self.touch_tolerance, output_type="ndarray")
+        if len(pairs):
+            i, j = bodies[pairs[:, 0]], bodies[pairs[:, 1]]
+            d = self._xy[j] - self._xy[i]
+            a = np.arctan2(d[:, 1], d[:, 0])
+            rows += [i, j]
+            angles += [a, np.where(a <= 0, a + math.pi, a - math.pi)]
+        row = np.concatenate(rows)
+        ang = np.concatenate(angles)
+        keep = ~self._failed[row]
+        return row[keep], ang[keep]
+
+    def contacts(self) -> dict[int, list[float]]:
+        """World-frame angles (radians) of every wall or body each live deployed robot touches."""
+        live = np.flatnonzero(self._in_space & ~self._failed)
+        out: dict[int, list[float]] = {self._robots[k].rid: [] for k in live.tolist()}
+        row, ang = self.contact_arrays()
+        for k, a in zip(row.tolist(), ang.tolist()):
+            out[self._robots[k].rid].append(a)
+        return out

@@ -1,0 +1,362 @@
+"""Bearing, touch and landmark sensing of the whole swarm in one vectorised pass.
+
+Sensing model (dissertation §3.1, §3.2, §5.1.1, §5.4.2):
+
+- **Bearings to robots.** Robot i measures θ^i_j ∈ [-π, π) to every robot j with
+  ‖x_i − x_j‖ ≤ r_v whose line of sight is not blocked by a wall (robots do not block), in its
+  own frame (world angle − hidden heading), with Gaussian noise N(0, σ), σ = π/72 by default
+  (§5.3.1). The base beacons passed in ``beacons`` are seen like robots (§3.3).
+- **Touch.** N_T binary sectors; sector k covers local angles [-π + 2πk/N_T, -π + 2π(k+1)/N_T)
+  and is set when the robot touches a wall or another body in that direction (§3.1, τ = π/N_T).
+- **Landmarks.** Point landmarks within ``landmark_range`` with a free line of sight
+  (the set S_i of §5.1.1); an edge landmark when both its corners are in range and visible,
+  the robot is on its free side and no wall vertex lies inside the triangle robot–corner–
+  corner (the whole edge is visible, §5.4.2). Bearings are local like the robot bearings;
+  with ``compass=True`` the reading also carries the robot's heading so an agent can rotate
+  them into the world frame (chapter 5 assumes a compass).
+- **Faults** (off by default): each detection is missed with probability ``p_miss``, and its
+  ID replaced by a random other ID with probability ``p_confuse``.
+
+Candidate pairs come from k-d trees (scipy ``cKDTree``); lines of sight are tested in one
+batch against the wall grid of :class:`~world_server.geometry.WallIndex`. A sight line to a
+point on a wall (a corner) is shortened by 1 µm so that the wall it sits on does not block it.
+
+>>> from swarm_maps.catalogue import CATALOGUE
+>>> m = CATALOGUE["quick-room"][0]()
+>>> s = Sensor(m, SensingParams(sigma=0.0))
+>>> xy = np.array([[1.0, 1.0], [1.5, 1.0]])
+>>> r = s.sense(np.array([0, 1]), xy, np.array([0.0, np.pi / 2]), np.array([True, True]), {},
+...             np.random.default_rng(0))
+>>> r[0].neighbours, [(j, round(b, 4)) for j, b in r[1].neighbours]
+([(1, 0.0)], [(0, 1.5708)])
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Mapping, NamedTuple, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from swarm_maps.model import WorldMap
+from world_server.geometry import WallIndex, wrap_angle
+from world_server.landmarks import Landmarks
+
+__all__ = ["SensingParams", "Reading", "Sensor"]
+
+logger = logging.getLogger(__name__)
+
+_SHORTEN = 1e-6
+
+
+@dataclass(frozen=True)
+class SensingParams:
+    """Sensor settings (SI units, radians).
+
+    Attributes
+    ----------
+    r_v : float
+        Visibility radius for robots and beacons (m), default 1.
+    sigma : float
+        Standard deviation of bearing noise (rad), default π/72 (§5.3.1).
+    n_touch : int
+        Number of touch sectors N_T, default 8.
+    landmark_range : float
+        Landmark sensing radius r (m), default 1.
+    compass : bool
+        Whether readings carry the world heading (default False).
+    p_miss, p_confuse : float
+        Probability that a detection is missed / reported under a wrong ID.
+    """
+
+    r_v: float = 1.0
+    sigma: float = math.pi / 72
+    n_touch: int = 8
+    landmark_range: float = 1.0
+    compass: bool = False
+    p_miss: float = 0.0
+    p_confuse: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (self.r_v > 0 and self.landmark_range > 0 and self.sigma >= 0 and self.n_touch >= 1):
+            raise ValueError(
+                f"sensing: need r_v > 0, landmark_range > 0, sigma >= 0, n_touch >= 1 (got {self})"
+            )
+        if not (0.0 <= self.p_miss <= 1.0 and 0.0 <= self.p_confuse <= 1.0):
+            raise ValueError(f"sensing: p_miss={self.p_miss}, p_confuse={self.p_confuse} must be in [0, 1]")
+
+
+class Reading(NamedTuple):
+    """What one robot senses in one tick (local frame, radians in [-π, π))."""
+
+    neighbours: list[tuple[int, float]]
+    touch: tuple[bool, ...]
+    landmarks: list[tuple[int, float]]
+    compass: float | None
+
+
+def _group(rows: NDArray[np.int64], ids: NDArray[np.int64], bearings: NDArray[np.float64], n: int) -> list[list[tuple[int, float]]]:
+    """Split directed detections into one list per observer row (in detection order)."""
+    order = np.argsort(rows, kind="stable")
+    pairs = list(zip(ids[order].tolist(), bearings[order].tolist()))
+    bounds = np.searchsorted(rows[order], np.arange(n + 1)).tolist()
+    return [pairs[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+class Sensor:
+    """Sensing of a swarm in one map.
+
+    Parameters
+    ----------
+    world_map : WorldMap
+        Walls that block sight.
+    params : SensingParams
+        Ranges, noise and faults.
+    landmarks : Landmarks, optional
+        Landmarks to detect.
+    walls : WallIndex, optional
+        A prebuilt wall index (e.g. the physics one) to share.
+    """
+
+    def __init__(
+        self,
+        world_map: WorldMap,
+        params: SensingParams | None = None,
+        landmarks: Landmarks | None = None,
+        walls: WallIndex | None = None,
+    ) -> None:
+        self.world_map = world_map
+        self.params = params or SensingParams()
+        reach = max(self.params.r_v, self.params.landmark_range)
+        self.walls = walls or WallIndex(world_map.segments(), cell=max(0.25, reach))
+        self.landmarks = landmarks
+        self._lm_tree: cKDTree | None = None
+        self._vert_tree = cKDTree(world_map.vertices())
+        self._verts = world_map.vertices()
+        if landmarks is not None and len(landmarks):
+            self._lm_tree = cKDTree(landmarks.xy)
+            self._lm_lb = np.maximum(world_map.clearance(landmarks.xy) - 2 * _SHORTEN, 0.0)
+            self._is_edge = landmarks.kind == "edge"
+            self._edge_reach = np.where(
+                self._is_edge,
+                0.5 * np.hypot(landmarks.ends[:, 2] - landmarks.ends[:, 0], landmarks.ends[:, 3] - landmarks.ends[:, 1]),
+                0.0,
+            )
+
+    # ------------------------------------------------------------------ pieces
+    def _robot_pairs(
+        self, xy: NDArray[np.float64], n_robots: int
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Mutually visible (i, j), i < j, among robots and beacons (beacons at rows ≥ n_robots)."""
+        if len(xy) < 2:
+            e = np.zeros(0, dtype=np.int64)
+            return e, e
+        pairs = cKDTree(xy).query_pairs(self.params.r_v, output_type="ndarray")
+        if len(pairs) == 0:
+            e = np.zeros(0, dtype=np.int64)
+            return e, e
+        i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+        keep = i < n_robots  # i < j, so a pair with a robot has it at i; beacon–beacon dropped
+        i, j = i[keep], j[keep]
+        lb = self.walls.clearance_lb(xy)
+        clear = ~self.walls.blocked(xy[i], xy[j], lb[i], lb[j])
+        return i[clear], j[clear]
+
+    def _landmark_hits(self, xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """(observer row, landmark index) of every detected landmark."""
+        if self._lm_tree is None or self.landmarks is None:
+            e = np.zeros(0, dtype=np.int64)
+            return e, e
+        R = self.params.landmark_range
+        sdm = cKDTree(xy).sparse_distance_matrix(self._lm_tree, R, output_type="ndarray")
+        if len(sdm) == 0:
+            e = np.zeros(0, dtype=np.int64)
+            return e, e
+        obs, lm = sdm["i"].astype(np.int64), sdm["j"].astype(np.int64)
+        edge = self._is_edge[lm]
+        # point landmarks: one shortened sight line each
+        p, q = xy[obs], self.landmarks.xy[lm]
+        ok = ~edge
+        if ok.any():
+            lb = self.walls.clearance_lb(xy)[obs[ok]]
+            ok[ok] = ~self._blocked_to(p[ok], q[ok], lb, self._lm_lb[lm[ok]])
+        if edge.any():
+            ok[edge] = self._edge_visible(p[edge], self.landmarks.ends[lm[edge]], R)
+        return obs[ok], lm[ok]
+
+    def _blocked_to(
+        self,
+        p: NDArray[np.float64],
+        q: NDArray[np.float64],
+        lb_p: NDArray[np.float64] | None = None,
+        lb_q: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.bool_]:
+        """Sight lines p→q shortened by 1 µm at q (q may sit on a wall: a corner)."""
+        d = q - p
+        n = np.hypot(d[:, 0], d[:, 1])
+        q2 = q - d * (_SHORTEN / np.where(n > 0, n, 1.0))[:, None]
+        return self.walls.blocked(p, q2, lb_p, lb_q)
+
+    def _edge_visible(self, p: NDArray[np.float64], ends: NDArray[np.float64], R: float) -> NDArray[np.bool_]:
+        a, b = ends[:, :2], ends[:, 2:]
+        e = b - a
+        front = e[:, 0] * (p[:, 1] - a[:, 1]) - e[:, 1] * (p[:, 0] - a[:, 0]) > 0
+        in_range = (np.hypot(*(a - p).T) <= R) & (np.hypot(*(b - p).T) <= R)
+        ok = front & in_range
+        if ok.any():
+            idx = np.flatnonzero(ok)
+            clear = ~self._blocked_to(p[idx], a[idx]) & ~self._blocked_to(p[idx], b[idx])
+            idx2 = idx[clear]
+            ok[:] = False
+            ok[idx2] = True
+            if len(idx2):
+                ok[idx2] = ~self._vertex_inside(p[idx2], a[idx2], b[idx2], R)
+        return ok
+
+    def _vertex_inside(self, p: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64], R: float) -> NDArray[np.bool_]:
+        """Whether some wall vertex lies strictly inside triangle (p, a, b), per row."""
+        near = self._vert_tree.query_ball_point(p, R)
+        counts = np.array([len(v) for v in near], dtype=np.int64)
+        if counts.sum() == 0:
+            return np.zeros(len(p), dtype=bool)
+        row = np.repeat(np.arange(len(p)), counts)
+        v = self._verts[np.concatenate([np.asarray(x, dtype=np.int64) for x in near])]
+        P, A, B = p[row], a[row], b[row]
+
+        def cross(o: NDArray[np.float64], u: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
+            return (u[:, 0] - o[:, 0]) * (w[:, 1] - o[:, 1]) - (u[:, 1] - o[:, 1]) * (w[:, 0] - o[:, 0])
+
+        c1, c2, c3 = cross(P, A, v), cross(A, B, v), cross(B, P, v)
+        tol = 1e-12
+        inside = ((c1 > tol) & (c2 > tol) & (c3 > tol)) | ((c1 < -tol) & (c2 < -tol) & (c3 < -tol))
+        out = np.zeros(len(p), dtype=bool)
+        out[row[inside]] = True
+        return out
+
+    def _faults(
+        self, rows: NDArray[np.int64], ids: NDArray[np.int64], pool: NDArray[np.int64], rng: np.random.Generator
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_]]:
+        """Apply missed detections and ID confusion; ``pool`` is the sorted set of true IDs."""
+        keep = np.ones(len(rows), dtype=bool)
+        if self.params.p_miss > 0:
+            keep = rng.random(len(rows)) >= self.params.p_miss
+        if self.params.p_confuse > 0 and len(pool) > 1:
+            wrong = np.flatnonzero(rng.random(len(rows)) < self.params.p_confuse)
+            if len(wrong):
+                ids = ids.copy()
+                true_at = np.searchsorted(pool, ids[wrong])
+                u = rng.integers(0, len(pool) - 1, size=len(wrong))
+                ids[wrong] = pool[u + (u >= true_at)]  # uniform over the other IDs
+        return rows, ids, keep
+
+    # ------------------------------------------------------------------ main
+    def sense(
+        self,
+        ids: NDArray[np.int64],
+        xy: NDArray[np.float64],
+        heading: NDArray[np.float64],
+        visible: NDArray[np.bool_],
+        contacts: Mapping[int, Sequence[float]] | tuple[NDArray[np.int64], NDArray[np.float64]],
+        rng: np.random.Generator,
+        beacons: Mapping[int, tuple[float, float]] | None = None,
+        observers: NDArray[np.bool_] | None = None,
+    ) -> dict[int, Reading]:
+        """Readings of every observing robot.
+
+        Parameters
+        ----------
+        ids, xy, heading : arrays (N,), (N, 2), (N,)
+            Robot IDs, true positions (m) and hidden headings (rad, world frame).
+        visible : (N,) bool
+            Which robots can be seen (deployed and not failed).
+        contacts : mapping ID -> world-frame contact angles, or ``(row, angle)`` arrays
+            Touches of each robot (rows index ``ids``), e.g. from :class:`Physics`.
+        rng : numpy.random.Generator
+            Noise and fault source.
+        beacons : mapping ID -> (x, y), optional
+            Fixed beacons seen like robots (the base, §3.3).
+        observers : (N,) bool, optional
+            Which robots sense (default: ``visible``).
+
+        Returns
+        -------
+        dict
+            Robot ID -> :class:`Reading`, for observers only.
+        """
+        p = self.params
+        ids = np.asarray(ids, dtype=np.int64)
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        heading = np.asarray(heading, dtype=float)
+        visible = np.asarray(visible, dtype=bool)
+        observers = visible if observers is None else np.asarray(observers, dtype=bool)
+        vis_rows = np.flatnonzero(visible)
+        beacon_ids = np.array(list((beacons or {}).keys()), dtype=np.int64)
+        beacon_xy = np.array(list((beacons or {}).values()), dtype=float).reshape(-1, 2)
+        pts = np.vstack([xy[vis_rows], beacon_xy])
+        nv = len(vis_rows)
+        all_ids = np.concatenate([ids[vis_rows], beacon_ids])
+        i, j = self._robot_pairs(pts, nv)
+        # directed detections: i sees j always; j sees i only when j is a robot
+        jr = j < nv
+        obs_pt = np.concatenate([i, j[jr]])
+        tgt_pt = np.concatenate([j, i[jr]])
+        obs_row = vis_rows[obs_pt]
+        d = pts[tgt_pt] - pts[obs_pt]
+        world = np.arctan2(d[:, 1], d[:, 0])
+        noise = rng.normal(0.0, p.sigma, len(world)) if p.sigma > 0 else 0.0
+        bearing = wrap_angle(world - heading[obs_row] + noise)
+        tgt_id = all_ids[tgt_pt]
+        sel = observers[obs_row]
+        obs_row, tgt_id, bearing = obs_row[sel], tgt_id[sel], bearing[sel]
+        obs_row, tgt_id, keep = self._faults(obs_row, tgt_id, np.sort(all_ids), rng)
+        neigh = _group(obs_row[keep], tgt_id[keep], bearing[keep], len(ids))
+
+        lm_lists: list[list[tuple[int, float]]] = [[] for _ in range(len(ids))]
+        obs_idx = np.flatnonzero(observers)
+        if self._lm_tree is not None and self.landmarks is not None and len(obs_idx):
+            o, lm = self._landmark_hits(xy[obs_idx])
+            o = obs_idx[o]
+            d = self.landmarks.xy[lm] - xy[o]
+            noise = rng.normal(0.0, p.sigma, len(lm)) if p.sigma > 0 else 0.0
+            lb = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - heading[o] + noise)
+            o, lid, keep = self._faults(o, self.landmarks.ids[lm], np.sort(self.landmarks.ids), rng)
+            lm_lists = _group(o[keep], lid[keep], lb[keep], len(ids))
+
+        touch = self._touch(ids, heading, contacts)
+        no_touch = (False,) * p.n_touch
+        ids_l = ids.tolist()
+        comp = heading.tolist() if p.compass else [None] * len(ids)
+        return {
+            ids_l[k]: Reading(neigh[k], touch.get(k, no_touch), lm_lists[k], comp[k]) for k in obs_idx.tolist()
+        }
+
+    def _touch(
+        self,
+        ids: NDArray[np.int64],
+        heading: NDArray[np.float64],
+        contacts: Mapping[int, Sequence[float]] | tuple[NDArray[np.int64], NDArray[np.float64]],
+    ) -> dict[int, tuple[bool, ...]]:
+        """Touch sectors per robot row from world-frame contact angles."""
+        if isinstance(contacts, tuple):
+            rows, ang = (np.asarray(contacts[0], dtype=np.int64), np.asarray(contacts[1], dtype=float))
+        else:
+            row_of = {int(r): k for k, r in enumerate(ids.tolist())}
+            rr, aa = [], []
+            for rid, angles in contacts.items():
+                k = row_of.get(int(rid))
+                if k is not None:
+                    rr += [k] * len(angles)
+                    aa += list(angles)
+            rows, ang = np.asarray(rr, dtype=np.int64), np.asarray(aa, dtype=float)
+        if len(rows) == 0:
+            return {}
+        n = self.params.n_touch
+        local = wrap_angle(ang - heading[rows])
+        sector = np.clip(np.floor((local + math.pi) / (2 * math.pi / n)).astype(np.int64), 0, n - 1)
+        flags = np.zeros((len(ids), n), dtype=bool)
+        flags[rows, sector] = True
+        return {int(k): tuple(flags[k].tolist()) for k in np.unique(rows).tolist()}

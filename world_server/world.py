@@ -1,0 +1,249 @@
+"""The pure per-tick world: physics, sensing and landmarks glued together (no I/O).
+
+Used by the zenoh world node and by the in-process runner alike. One tick (DESIGN §5):
+:meth:`World.frames` gives every robot its :class:`~swarm_msgs.SensorFrame` for the current
+tick; the caller collects commands; :meth:`World.step` applies them (local-frame velocities)
+and advances the physics by ``dt``.
+
+- Robots start in the depot (``initial="depot"``, §3.3) or already deployed around the
+  source (``initial="cluster"``: random free positions within about 1 m of the source, in
+  line of sight of it, not overlapping — for the trivial "disperse" mission).
+- :meth:`World.release` takes a robot out of the depot and puts it at the source spot (or
+  the nearest free place next to it when a body is already there).
+- :meth:`World.fail` makes a robot inert: it stays an obstacle others can touch, no longer
+  appears in bearing lists, and gets no more frames.
+- The base beacon stands at ``base_xy`` (the map's ``"base"`` spot, else just behind the
+  source) and is reported in bearing lists under :data:`swarm_msgs.BASE_ID`.
+
+Random streams derive from ``seed`` with ``numpy.random.SeedSequence``: headings and
+placement at construction, landmark generation, and one noise stream per tick (so frames of
+a tick do not depend on how often they are asked for). Same seed and commands, same run.
+
+>>> from swarm_maps.catalogue import CATALOGUE
+>>> w = World(CATALOGUE["quick-room"][0](), robot_ids=[0, 1], seed=1)
+>>> w.release(0)
+>>> f = w.frames()
+>>> f[0].deployed, f[1].deployed, [n for n, _ in f[0].neighbours]
+(True, False, [4096])
+>>> w.step({0: (0.1, 0.0)}); w.tick
+1
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from swarm_maps.model import WorldMap, base_spot
+from swarm_msgs import BASE_ID, MAX_ROBOTS, SensorFrame
+from world_server.landmarks import Landmarks, generate_landmarks
+from world_server.physics import Physics
+from world_server.sensing import Reading, SensingParams, Sensor
+
+__all__ = ["World"]
+
+logger = logging.getLogger(__name__)
+
+_STREAM_HEADING, _STREAM_PLACE, _STREAM_NOISE, _STREAM_LANDMARKS = 0, 1, 2, 3
+
+
+class World:
+    """Ground-truth world of one run.
+
+    Parameters
+    ----------
+    world_map : WorldMap
+        The environment; must have the ``source`` spot.
+    robot_ids : list of int
+        IDs of all robots, each in [0, MAX_ROBOTS).
+    robot_radius, max_speed, dt : float
+        Disc radius (m), speed limit (m/s) and tick length (s).
+    sensing : SensingParams, optional
+        Sensor settings (default :class:`SensingParams()`).
+    seed : int
+        Root of every random stream.
+    source : str
+        Name of the spot where robots are released.
+    initial : {"depot", "cluster"}
+        Where robots start.
+    landmark_delta : float, optional
+        Generate landmarks with this target dispersion (m) when ``landmarks`` is None.
+    landmarks : Landmarks, optional
+        Landmarks to use as given.
+    landmark_kinds : tuple of str
+        Kinds generated with ``landmark_delta`` (default free points and corners).
+    """
+
+    def __init__(
+        self,
+        world_map: WorldMap,
+        *,
+        robot_ids: Sequence[int],
+        robot_radius: float = 0.05,
+        max_speed: float = 0.3,
+        dt: float = 0.1,
+        sensing: SensingParams | None = None,
+        seed: int = 0,
+        source: str = "source",
+        initial: str = "depot",
+        landmark_delta: float | None = None,
+        landmarks: Landmarks | None = None,
+        landmark_kinds: tuple[str, ...] = ("free", "corner"),
+    ) -> None:
+        ids = [int(r) for r in robot_ids]
+        if len(set(ids)) != len(ids) or any(not 0 <= r < MAX_ROBOTS for r in ids):
+            raise ValueError(f"world: robot IDs must be unique and in [0, {MAX_ROBOTS}) (base beacon is {BASE_ID})")
+        if source not in world_map.spots:
+            raise ValueError(f"world: map {world_map.name!r} has no spot {source!r}; add it to the map's spots")
+        if initial not in ("depot", "cluster"):
+            raise ValueError(f"world: initial={initial!r} must be 'depot' or 'cluster'")
+        self.world_map = world_map
+        self.robot_ids = ids
+        self._row = {r: k for k, r in enumerate(ids)}
+        self.dt = float(dt)
+        self.params = sensing or SensingParams()
+        self.seed = int(seed)
+        self.tick = 0
+        self.source_xy = np.asarray(world_map.spots[source], dtype=float)
+        self.base_xy = tuple(map(float, base_spot(world_map, source)))
+        self.physics = Physics(world_map, robot_radius, max_speed, dt)
+        if landmarks is None and landmark_delta is not None:
+            landmarks = generate_landmarks(world_map, landmark_delta, self._rng(_STREAM_LANDMARKS), kinds=landmark_kinds)
+        self.landmarks = landmarks
+        self.sensor = Sensor(world_map, self.params, landmarks)
+        heading = self._rng(_STREAM_HEADING).uniform(-math.pi, math.pi, len(ids))
+        if initial == "cluster":
+            starts = self._cluster(len(ids), self._rng(_STREAM_PLACE))
+            for rid, h, p in zip(ids, heading, starts):
+                self.physics.add_robot(rid, (float(p[0]), float(p[1])), float(h))
+        else:
+            for rid, h in zip(ids, heading):
+                self.physics.add_robot(rid, self.base_xy, float(h), deployed=False)
+        self._frames: dict[int, SensorFrame] | None = None
+
+    # ------------------------------------------------------------------ helpers
+    def _rng(self, stream: int, *key: int) -> np.random.Generator:
+        return np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(stream, *key)))
+
+    @property
+    def time(self) -> float:
+        """Simulated time in seconds (tick · dt)."""
+        return self.tick * self.dt
+
+    def _free_spot(self, p: NDArray[np.float64], xy: NDArray[np.float64], reach: float) -> bool:
+        r = self.physics.radius
+        if not self.world_map.contains(p[None, :])[0] or self.world_map.clearance(p[None, :])[0] < 1.2 * r:
+            return False
+        if len(xy) and np.min(np.hypot(*(xy - p).T)) < reach:
+            return False
+        return not self.physics.walls.blocked(self.source_xy[None, :], p[None, :])[0]
+
+    def _cluster(self, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+        """n non-overlapping free positions within ~1 m of the source, in its line of sight."""
+        r = self.physics.radius
+        placed: list[NDArray[np.float64]] = []
+        radius, misses = 1.0, 0
+        while len(placed) < n:
+            rho = radius * math.sqrt(rng.uniform())
+            a = rng.uniform(-math.pi, math.pi)
+            p = self.source_xy + rho * np.array([math.cos(a), math.sin(a)])
+            if self._free_spot(p, np.asarray(placed).reshape(-1, 2), 2.4 * r):
+                placed.append(p)
+                misses = 0
+            else:
+                misses += 1
+                if misses > 2000:
+                    radius, misses = radius + 0.5, 0
+                    logger.info("world: cluster of %d robots does not fit; radius now %.1f m", n, radius)
+        return np.asarray(placed).reshape(-1, 2)
+
+    # ------------------------------------------------------------------ actions
+    def release(self, rid: int) -> None:
+        """Take robot ``rid`` out of the depot and place it at the source (§3.3)."""
+        ids, xy, _, deployed, failed = self.physics.state()
+        k = self._row[int(rid)]
+        if deployed[k] or failed[k]:
+            logger.debug("world: release of robot %d ignored (deployed=%s failed=%s)", rid, deployed[k], failed[k])
+            return
+        others = xy[deployed]
+        r = self.physics.radius
+        spot = self.source_xy
+        if not self._free_spot(spot, others, 2.1 * r):
+            for ring in range(1, 12):
+                rho = ring * 2.2 * r
+                m = 6 * ring
+                cands = [self.source_xy + rho * np.array([math.cos(2 * math.pi * t / m), math.sin(2 * math.pi * t / m)]) for t in range(m)]
+                ok = [c for c in cands if self._free_spot(c, others, 2.1 * r)]
+                if ok:
+                    spot = ok[0]
+                    break
+        self.physics.place(int(rid), (float(spot[0]), float(spot[1])))
+        self._frames = None
+
+    def fail(self, rid: int) -> None:
+        """Make robot ``rid`` inert (§3.4.1): an obstacle, invisible to bearings, no frames."""
+        self.physics.fail(int(rid))
+        self._frames = None
+
+    def step(self, commands: Mapping[int, Any]) -> None:
+        """Apply local-frame velocity commands ``{rid: (vx, vy)}`` (or objects with ``vx``, ``vy``)
+        and advance one tick; robots without a command get zero velocity."""
+        vel = np.zeros((len(self.robot_ids), 2))
+        try:  # fast path: known IDs with (vx, vy) pairs
+            rows = [self._row[rid] for rid in commands]
+            values = [(c[0], c[1]) for c in commands.values()]
+        except (KeyError, TypeError, IndexError):
+            rows, values = [], []
+            for rid, c in commands.items():
+                k = self._row.get(rid)
+                if k is None:
+                    logger.debug("world: command for unknown robot %s dropped", rid)
+                    continue
+                rows.append(k)
+                values.append((c[0], c[1]) if isinstance(c, (tuple, list)) else (c.vx, c.vy))
+        if rows:
+            vel[rows] = np.asarray(values, dtype=float).reshape(-1, 2)
+        self.physics.set_velocities_local(None, vel)
+        self.physics.step()
+        self.tick += 1
+        self._frames = None
+
+    # ------------------------------------------------------------------ outputs
+    def readings(self) -> dict[int, Reading]:
+        """Raw :class:`Reading` of every deployed live robot for the current tick."""
+        ids, xy, heading, deployed, failed = self.physics.state()
+        live = deployed & ~failed
+        return self.sensor.sense(
+            ids, xy, heading, live, self.physics.contact_arrays(), self._rng(_STREAM_NOISE, self.tick),
+            beacons={BASE_ID: self.base_xy},
+        )
+
+    def frames(self) -> dict[int, SensorFrame]:
+        """One :class:`SensorFrame` per robot that is not failed (depot robots: deployed=False)."""
+        if self._frames is not None:
+            return self._frames
+        _, _, heading, deployed, failed = self.physics.state()
+        readings = self.readings()
+        t = self.time
+        empty = (False,) * self.params.n_touch
+        out: dict[int, SensorFrame] = {}
+        for k, rid in enumerate(self.robot_ids):
+            if failed[k]:
+                continue
+            compass = float(heading[k]) if self.params.compass else None
+            r = readings.get(rid)
+            if r is None:
+                out[rid] = SensorFrame(rid, self.tick, t, (), empty, (), compass, deployed=False)
+            else:
+                out[rid] = SensorFrame(rid, self.tick, t, tuple(r.neighbours), r.touch, tuple(r.landmarks), compass, True)
+        self._frames = out
+        return out
+
+    def state(self) -> dict[str, NDArray[Any]]:
+        """Ground truth: ``ids``, ``xy``, ``heading``, ``deployed``, ``failed`` arrays."""
+        ids, xy, heading, deployed, failed = self.physics.state()
+        return {"ids": ids, "xy": xy, "heading": heading, "deployed": deployed, "failed": failed}

@@ -41,7 +41,8 @@ def _register() -> None:
     BEHAVIOURS.setdefault("coverage", "swarm_agents.behaviours.coverage:CoverageBehaviour")
 
 
-def run_one(name: str, sigma: float | None, kill: float, seed: int, max_ticks: int | None) -> dict[str, Any]:
+def run_one(name: str, sigma: float | None, kill: float, seed: int, max_ticks: int | None,
+            codec: bool = False) -> dict[str, Any]:
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
 
@@ -52,7 +53,7 @@ def run_one(name: str, sigma: float | None, kill: float, seed: int, max_ticks: i
         over["run.max_ticks"] = max_ticks
     sc = load_scenario(name, over)
     t0 = time.perf_counter()
-    run = InprocRun(sc)
+    run = InprocRun(sc, codec=codec)
     limit = int(sc["run"]["max_ticks"])
     while run.world.tick < limit and not run.done:
         run.step()

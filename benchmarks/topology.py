@@ -12,7 +12,9 @@ redundant-robot search something to find, and the complex is rebuilt with them.
 
 Timed (medians over ``--repeat`` runs of process CPU time — ``time.process_time`` — so that
 other load on a shared machine does not count; everything timed is single-threaded):
-* ``betti`` — ``betti_numbers(K)``; ``gudhi`` — ``SimplexTree.compute_persistence`` (Z2,
+* ``betti`` — ``betti_numbers(K)``, on the lattice complex alone and on the complex with the
+  extra robots (whose 4-cliques give many hollow tetrahedra, beta_2 > 0); ``gudhi`` —
+  ``SimplexTree.compute_persistence`` (Z2,
   ``persistence_dim_max=True``) + ``betti_numbers`` on a tree already holding the same
   simplices (``gudhi+insert`` also counts inserting them); ratio = ours / gudhi.
 * ``sufficient`` — ``sufficient_set(K, fence)`` (cone construction, H2(R, F) generators,
@@ -66,7 +68,10 @@ def lattice_with_holes(n: int, rng: np.random.Generator) -> np.ndarray:
     return pts + rng.normal(0, 0.04, pts.shape)
 
 
-def swarm(n: int, seed: int) -> tuple[SimplicialComplex, list[tuple[Any, Any]], dict[int, list[int]]]:
+def swarm(
+    n: int, seed: int
+) -> tuple[SimplicialComplex, SimplicialComplex, list[tuple[Any, Any]], dict[int, list[int]]]:
+    """(lattice complex, lattice + extra robots complex, fence, neighbour lists of the latter)."""
     rng = np.random.default_rng(seed)
     pts = lattice_with_holes(n, rng)
     K0 = rips_from_neighbours(neighbours_within(pts, R_V))
@@ -76,7 +81,7 @@ def swarm(n: int, seed: int) -> tuple[SimplicialComplex, list[tuple[Any, Any]], 
     pick = rng.choice(interior, size=n // 20, replace=False)
     allp = np.vstack([pts, pts[pick] + rng.normal(0, 0.2, (len(pick), 2))])
     nb = neighbours_within(allp, R_V)
-    return rips_from_neighbours(nb), fence, nb
+    return K0, rips_from_neighbours(nb), fence, nb
 
 
 def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
@@ -89,9 +94,10 @@ def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
 
 
 def bench(n: int, seed: int, repeat: int) -> dict[str, Any]:
-    K, fence, nb = swarm(n, seed)
-    row: dict[str, Any] = {"robots": K.count(0), "f": K.f_vector(), "fence": len(fence)}
+    K0, K, fence, nb = swarm(n, seed)
+    row: dict[str, Any] = {"robots": K.count(0), "f": K.f_vector(), "f0": K0.f_vector(), "fence": len(fence)}
     row["rips"], _ = timed(lambda: rips_from_neighbours(nb), max(1, repeat // 2))
+    row["betti0"], row["b0"] = timed(lambda: betti_numbers(K0), repeat)
     row["betti"], row["b"] = timed(lambda: betti_numbers(K), repeat)
     row["gens_t"], gens = timed(lambda: relative_h2_generators(K, fence), repeat)
     row["gens"] = len(gens)
@@ -105,28 +111,29 @@ def bench(n: int, seed: int, repeat: int) -> dict[str, Any]:
     except ImportError:
         row["gudhi"] = None
         return row
-    label = {v: i for i, v in enumerate(K.vertices())}
-    simplices = [sorted(label[v] for v in s) for s in K]
+    for tag, C in (("0", K0), ("", K)):
+        label = {v: i for i, v in enumerate(C.vertices())}
+        simplices = [sorted(label[v] for v in s) for s in C]
 
-    def build() -> Any:
-        st = gudhi.SimplexTree()
-        for s in simplices:
-            st.insert(s)
-        return st
+        def build() -> Any:
+            st = gudhi.SimplexTree()
+            for s in simplices:
+                st.insert(s)
+            return st
 
-    def persist(st: Any) -> list[int]:
-        st.compute_persistence(homology_coeff_field=2, persistence_dim_max=True)
-        return list(st.betti_numbers())
+        def persist(st: Any) -> list[int]:
+            st.compute_persistence(homology_coeff_field=2, persistence_dim_max=True)
+            return list(st.betti_numbers())
 
-    times = []
-    for _ in range(repeat):
-        st = build()
-        t0 = time.process_time()
-        gb = persist(st)
-        times.append(time.process_time() - t0)
-    row["gudhi"] = statistics.median(times)
-    row["gudhi_b"] = gb
-    row["gudhi_insert"], _ = timed(lambda: persist(build()), max(1, repeat // 2))
+        times = []
+        for _ in range(repeat):
+            st = build()
+            t0 = time.process_time()
+            gb = persist(st)
+            times.append(time.process_time() - t0)
+        row["gudhi" + tag] = statistics.median(times)
+        row["gudhi_b" + tag] = gb
+        row["gudhi_insert" + tag], _ = timed(lambda: persist(build()), max(1, repeat // 2))
     return row
 
 
@@ -140,20 +147,25 @@ def main(argv: list[str] | None = None) -> int:
     print(f"r_v = {R_V} m, lattice spacing 1 m, seed {args.seed}, CPU-time medians of {args.repeat} runs")
     for n in args.sizes:
         r = bench(n, args.seed, args.repeat)
-        print(f"\n{r['robots']} robots ({n} lattice + {r['extra']} extra), f-vector {r['f']}, fence {r['fence']} edges")
-        print(f"  rips from neighbour lists   {r['rips'] * 1e3:8.2f} ms")
-        print(f"  betti_numbers {r['b']}   {r['betti'] * 1e3:8.2f} ms")
-        if r["gudhi"] is not None:
-            ratio = r["betti"] / r["gudhi"]
-            print(f"  gudhi persistence {r['gudhi_b']}  {r['gudhi'] * 1e3:8.2f} ms  (ratio ours/gudhi {ratio:.2f})")
-            print(f"  gudhi incl. insertion       {r['gudhi_insert'] * 1e3:8.2f} ms  (ratio {r['betti'] / r['gudhi_insert']:.2f})")
-            if r["b"] != r["gudhi_b"][: len(r["b"])]:
+        print(f"\n{n} robots on the lattice, f-vector {r['f0']}; with {r['extra']} extra robots {r['f']}")
+        print(f"  rips from neighbour lists (with extras)  {r['rips'] * 1e3:8.2f} ms")
+        for tag, what in (("0", "lattice"), ("", "with extras")):
+            b = r["b" + tag]
+            print(f"  betti_numbers, {what:<11} {str(b):<16} {r['betti' + tag] * 1e3:8.2f} ms")
+            if r["gudhi"] is None:
+                print("  gudhi not installed: no comparison")
+                continue
+            ratio = r["betti" + tag] / r["gudhi" + tag]
+            print(
+                f"    gudhi persistence {str(r['gudhi_b' + tag]):<16}      {r['gudhi' + tag] * 1e3:8.2f} ms"
+                f"  ratio ours/gudhi {ratio:.2f}  (incl. insertion {r['gudhi_insert' + tag] * 1e3:.2f} ms,"
+                f" ratio {r['betti' + tag] / r['gudhi_insert' + tag]:.2f})"
+            )
+            if b != r["gudhi_b" + tag][: len(b)]:
                 print("  MISMATCH with gudhi", file=sys.stderr)
                 ok = False
             if n == 1000:
-                print(f"  target betti <= 2x gudhi: {'PASS' if ratio <= 2 else 'FAIL'}")
-        else:
-            print("  gudhi not installed: no comparison")
+                print(f"    target betti <= 2x gudhi: {'PASS' if ratio <= 2 else 'FAIL'}")
         print(f"  relative_h2_generators      {r['gens_t'] * 1e3:8.2f} ms  ({r['gens']} generators)")
         print(f"  sufficient_set              {r['sufficient'] * 1e3:8.2f} ms  (keeps {r['kept']}, {r['robots'] - r['kept']} redundant)")
         if n == 1000:

@@ -6,9 +6,12 @@ triangular lattice of spacing 0.8 m around the map centre (each sees about 6–1
 within r_v = 1 m, a coverage-like density), with random headings, and get random velocity
 commands every tick. Sensing includes bearing noise and touch, and in the second row of each
 size ~2 300 landmarks (free points with dispersion δ = r/√3 plus obstacle corners).
-"physics" is ``World.step`` (commands + pymunk + contacts guard), "sensing" is
-``World.readings`` (bearings, touch, landmarks), "frames" the extra cost of wrapping the
-readings into ``SensorFrame`` messages. Figures are medians over the timed ticks.
+Columns: "physics" is ``World.step`` (commands, pymunk substeps, tunnelling guard);
+"geometry" is ``World.detections`` (contacts, k-d-tree pairs, lines of sight, bearings, noise,
+touch, landmarks — all as arrays); "packing" turns them into one ``Reading`` per robot (Python
+lists of (id, bearing)); "phys+sens" is their sum, the per-tick cost of the world; "frames" is
+the extra cost of wrapping readings into ``SensorFrame`` messages for the wire. Figures are
+medians over the timed ticks. The machine is shared, so also look at "cpu" and "best".
 
 Run: ``python benchmarks/world.py [--ticks 100]``.
 """
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import statistics
 import time
 
@@ -50,7 +54,7 @@ def bench(n: int, ticks: int, world_map, landmarks) -> dict[str, float]:
     w = World(world_map, robot_ids=list(range(n)), sensing=SensingParams(), seed=1, landmarks=landmarks)
     for rid, p in zip(range(n), lattice_positions(w, n, rng)):
         w.physics.place(rid, (float(p[0]), float(p[1])))
-    phys, sense, frames, cpu = [], [], [], []
+    phys, geom, pack, frames, cpu = [], [], [], [], []
     for t in range(ticks + 5):
         cmd = rng.uniform(-0.3, 0.3, (n, 2))
         commands = {i: (float(cmd[i, 0]), float(cmd[i, 1])) for i in range(n)}
@@ -58,24 +62,30 @@ def bench(n: int, ticks: int, world_map, landmarks) -> dict[str, float]:
         t0 = time.perf_counter()
         w.step(commands)
         t1 = time.perf_counter()
-        w.readings()
+        w.detections()
         t2 = time.perf_counter()
-        c1 = time.process_time()
-        w.frames()
+        w.readings()
         t3 = time.perf_counter()
+        c1 = time.process_time()
+        w._frames = None
+        w.frames()
+        t4 = time.perf_counter()
         if t >= 5:
             phys.append(t1 - t0)
-            sense.append(t2 - t1)
-            frames.append(t3 - t2)
+            geom.append(t2 - t1)
+            pack.append(t3 - t2)
+            frames.append(t4 - t3)
             cpu.append(c1 - c0)
     neigh = np.mean([len(f.neighbours) for f in w.frames().values()])
     lms = np.mean([len(f.landmarks) for f in w.frames().values()])
+    med = statistics.median
     return {
-        "physics_ms": 1e3 * statistics.median(phys),
-        "sensing_ms": 1e3 * statistics.median(sense),
-        "frames_ms": 1e3 * statistics.median(frames),
-        "cpu_ms": 1e3 * statistics.median(cpu),
-        "best_ms": 1e3 * min(p + s for p, s in zip(phys, sense)),
+        "physics_ms": 1e3 * med(phys),
+        "geometry_ms": 1e3 * med(geom),
+        "packing_ms": 1e3 * med(pack),
+        "frames_ms": 1e3 * med(frames),
+        "cpu_ms": 1e3 * med(cpu),
+        "best_ms": 1e3 * min(a + b + c for a, b, c in zip(phys, geom, pack)),
         "neighbours": float(neigh),
         "landmarks": float(lms),
     }
@@ -90,16 +100,18 @@ def main(argv: list[str] | None = None) -> int:
     landmarks = generate_landmarks(world_map, 1.0 / math.sqrt(3), np.random.default_rng(0))
     print(f"map {MAP}: {len(world_map.segments())} wall segments, {world_map.n_holes} obstacles, "
           f"{len(landmarks)} landmarks (dispersion {landmarks.dispersion:.3f} m)")
-    print("wall-clock medians in ms (cpu = process CPU time of step + sensing; best = fastest tick)")
-    head = f"{'robots':>6} {'landmarks':>9} {'physics':>8} {'sensing':>8} {'phys+sens':>9} {'cpu':>6} {'best':>6} {'frames':>7} {'nb/robot':>8} {'lm/robot':>8}"
+    print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at start; times in ms, medians over "
+          f"{args.ticks} ticks; cpu = process CPU time of physics+sensing; best = fastest tick")
+    head = (f"{'robots':>6} {'landmarks':>9} {'physics':>8} {'geometry':>8} {'packing':>8} {'phys+sens':>9} "
+            f"{'cpu':>6} {'best':>6} {'frames':>7} {'nb/robot':>8} {'lm/robot':>8}")
     print(head)
     for n in args.sizes:
         for lm in (None, landmarks):
             r = bench(n, args.ticks, world_map, lm)
-            total = r["physics_ms"] + r["sensing_ms"]
-            print(f"{n:>6} {'yes' if lm is not None else 'no':>9} {r['physics_ms']:>8.2f} {r['sensing_ms']:>8.2f} "
-                  f"{total:>9.2f} {r['cpu_ms']:>6.2f} {r['best_ms']:>6.2f} {r['frames_ms']:>7.2f} "
-                  f"{r['neighbours']:>8.1f} {r['landmarks']:>8.1f}")
+            total = r["physics_ms"] + r["geometry_ms"] + r["packing_ms"]
+            print(f"{n:>6} {'yes' if lm is not None else 'no':>9} {r['physics_ms']:>8.2f} {r['geometry_ms']:>8.2f} "
+                  f"{r['packing_ms']:>8.2f} {total:>9.2f} {r['cpu_ms']:>6.2f} {r['best_ms']:>6.2f} "
+                  f"{r['frames_ms']:>7.2f} {r['neighbours']:>8.1f} {r['landmarks']:>8.1f}")
     return 0
 
 

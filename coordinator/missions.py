@@ -14,6 +14,11 @@ __all__ = ["MISSIONS", "make_mission"]
 # mission name -> "module:Class"; imported lazily so one mission's bug cannot break another
 MISSIONS: dict[str, str] = {
     "disperse": "coordinator.mission:Mission",
+    "coverage": "coordinator.coverage.mission:CoverageMission",
+    "mapping": "coordinator.mapping.mission:MappingMission",
+    "exploration": "coordinator.exploration.mission:ExplorationMission",
+    "exploration-random": "coordinator.exploration.baseline:RandomWalkExplorationMission",
+    "exploitation": "coordinator.exploration.exploitation:ExploitationMission",
 }
 
 

@@ -2,12 +2,11 @@
 
 The agent registers with the world's ``register`` queryable (asking for ``--robot-id`` or
 for any free ID), receives its configuration there (mission, sensing parameters, seed —
-never a map or a position), declares its liveliness token and then, every tick:
+never a map or a position), declares its liveliness token and then, for every sensor frame of a new tick:
 
-1. waits for its sensor frame for a new tick (latest wins);
-2. applies, in order, every task issued to it up to ``frame.task_seq`` (waiting briefly
-   for tasks still in flight, which keeps lockstep runs deterministic);
-3. calls :meth:`Behaviour.step` and publishes its Observation (when a coordinator takes
+1. applies, in order, every task issued to it up to ``frame.task_seq`` (a frame whose
+   tasks are still in flight waits for them, which keeps lockstep runs deterministic);
+2. calls :meth:`Behaviour.step` and publishes its Observation (when a coordinator takes
    part) and its Command for that tick.
 """
 
@@ -39,36 +38,82 @@ log = logging.getLogger(__name__)
 
 
 class AgentNode:
-    """Mailboxes filled by Zenoh callbacks and drained by the control loop."""
+    """Event-driven control: a frame (or the task it waits for) triggers one step at once.
 
-    def __init__(self, bus: Bus, rid: int) -> None:
-        self.bus, self.rid = bus, rid
-        self.cv = threading.Condition()
-        self.frame: SensorFrame | None = None
+    Stepping inside the Zenoh callback saves a thread hand-off per tick, which is most of
+    an agent's cost at hundreds of ticks per second. A frame whose tasks are still in
+    flight waits in ``pending``; the task's arrival steps it, or the watchdog does after
+    ``task_wait`` seconds with the tasks that did arrive.
+    """
+
+    def __init__(self, bus: Bus, rid: int, behaviour: Any, config: dict[str, Any]) -> None:
+        self.bus, self.rid, self.behaviour = bus, rid, behaviour
+        self.lock = threading.RLock()
         self.tasks: dict[int, Task] = {}
-        self.stopped = False
+        self.pending: SensorFrame | None = None
+        self.pending_since = 0.0
+        self.last_tick = -1
+        self.applied = 0
+        self.stopped = threading.Event()
+        run = config["run"]
+        self.dt = float(run["dt"])
+        self.task_wait = float(run.get("lockstep_timeout", 5.0)) * 0.5
+        self.with_coord = bool(config.get("coordinator", True))
+        k = bus.keys
+        self.k_obs, self.k_cmd = k.obs(rid), k.cmd(rid)
 
     def on_sense(self, key: str, f: SensorFrame) -> None:
         if f.robot_id != self.rid:
             self.bus.bad.bad(key, "frame for another robot")
             return
-        with self.cv:
-            if self.frame is None or f.tick > self.frame.tick:
-                self.frame = f
-                self.cv.notify_all()
+        with self.lock:
+            if f.tick <= self.last_tick or (self.pending is not None and f.tick <= self.pending.tick):
+                return
+            self.pending, self.pending_since = f, time.monotonic()
+            self._try_step(force=False)
 
     def on_task(self, key: str, t: Task) -> None:
         if t.robot_id != self.rid:
             self.bus.bad.bad(key, "task for another robot")
             return
-        with self.cv:
-            self.tasks.setdefault(t.seq, t)
-            self.cv.notify_all()
+        with self.lock:
+            if t.seq > self.applied:
+                self.tasks.setdefault(t.seq, t)
+            self._try_step(force=False)
 
     def on_stop(self, key: str, b: Blob) -> None:
-        with self.cv:
-            self.stopped = True
-            self.cv.notify_all()
+        self.stopped.set()
+
+    def watchdog(self) -> None:
+        """Step a frame whose tasks did not all arrive in time (called from the main thread)."""
+        with self.lock:
+            if self.pending is not None and time.monotonic() - self.pending_since > self.task_wait:
+                log.warning("tick %d: tasks up to %d did not arrive; acting without them",
+                            self.pending.tick, self.pending.task_seq)
+                self._try_step(force=True)
+
+    def _try_step(self, force: bool) -> None:
+        f = self.pending
+        if f is None or self.stopped.is_set():
+            return
+        if not force and any(s not in self.tasks for s in range(self.applied + 1, f.task_seq + 1)):
+            return
+        for s in sorted(self.tasks):
+            if s <= f.task_seq:
+                self.behaviour.on_task(self.tasks.pop(s))
+                self.applied = max(self.applied, s)
+        self.pending = None
+        self.last_tick = f.tick
+        act = self.behaviour.step(f, self.dt)
+        if self.with_coord:
+            info = dict(act.info)
+            info["report"] = 1.0 if act.report else 0.0
+            info["bad_samples"] = float(self.bus.bad.total)
+            self.bus.put(self.k_obs, Observation(
+                robot_id=self.rid, tick=f.tick, neighbours=f.neighbours, touch=f.touch,
+                landmarks=f.landmarks, status=act.status, task_seq=self.applied,
+                compass=f.compass, info=info))
+        self.bus.put(self.k_cmd, Command(robot_id=self.rid, tick=f.tick, vx=float(act.vx), vy=float(act.vy)))
 
 
 def register(bus: Bus, wanted: int, stop: StopFlag, timeout: float = 120.0) -> RegisterReply:
@@ -92,42 +137,15 @@ def run_agent(bus: Bus, rid: int, config: dict[str, Any], stop: StopFlag) -> int
 
     run = config["run"]
     behaviour = make_behaviour(run["mission"], rid, config, rng_for(int(run["seed"]), ROLE_STREAM["agent"], rid))
-    node = AgentNode(bus, rid)
+    node = AgentNode(bus, rid, behaviour, config)
     k = bus.keys
-    bus.subscribe(k.sense(rid), SensorFrame, node.on_sense)
-    bus.subscribe(k.task(rid), Task, node.on_task)
     bus.subscribe(k.control("stop"), Blob, node.on_stop)
+    bus.subscribe(k.task(rid), Task, node.on_task)
+    bus.subscribe(k.sense(rid), SensorFrame, node.on_sense)
     bus.token("agent", rid)
-    with_coord = bool(config.get("coordinator", True))
-    dt = float(run["dt"])
-    task_wait = float(run.get("lockstep_timeout", 5.0)) * 0.5
-    last_tick = -1
-    applied = 0
-    while not stop:
-        with node.cv:
-            node.cv.wait_for(lambda: node.stopped or bool(stop) or (node.frame is not None and node.frame.tick > last_tick), timeout=0.5)
-            if node.stopped:
-                break
-            frame = node.frame
-            if frame is None or frame.tick <= last_tick:
-                continue
-            if frame.task_seq > applied:
-                node.cv.wait_for(lambda: all(s in node.tasks for s in range(applied + 1, frame.task_seq + 1)), timeout=task_wait)
-            pending = [node.tasks[s] for s in sorted(node.tasks) if applied < s <= frame.task_seq]
-        for t in pending:
-            behaviour.on_task(t)
-            applied = max(applied, t.seq)
-        act = behaviour.step(frame, dt)
-        last_tick = frame.tick
-        if with_coord:
-            info = dict(act.info)
-            info["report"] = 1.0 if act.report else 0.0
-            info["bad_samples"] = float(bus.bad.total)
-            bus.put(k.obs(rid), Observation(
-                robot_id=rid, tick=frame.tick, neighbours=frame.neighbours, touch=frame.touch,
-                landmarks=frame.landmarks, status=act.status, task_seq=applied,
-                compass=frame.compass, info=info))
-        bus.put(k.cmd(rid), Command(robot_id=rid, tick=frame.tick, vx=float(act.vx), vy=float(act.vy)))
+    while not stop and not node.stopped.wait(0.2):
+        node.watchdog()
+    node.stopped.set()
     return 0
 
 

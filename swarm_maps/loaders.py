@@ -6,10 +6,10 @@ Accepted specs (:func:`load_map`):
 - ``"random-rect:d=1.0,o=0.3,seed=4"`` — a name with factory parameters;
 - ``"maps/lab.yaml"`` — a ROS map_server map (YAML + PGM/PNG image), see :func:`load_ros_map`;
 - ``"maps/lab.toml"`` or ``"maps/lab.json"`` — a polygon file, format below;
-- a mapping (the ``[map]`` section of a scenario): ``{"name": ..., "params": {...}}``,
-  ``{"file": ...}`` or an inline polygon ``{"outer": ..., "holes": ..., "spots": ...}``; any of
-  them may add ``"spots"`` to add or move named spots, a ROS file may add ``"simplify"`` and
-  ``"min_hole_area"``.
+- a mapping (the ``[map]`` section of a scenario): ``{"name": ..., "params": {...}}`` (or the
+  parameters as keys next to ``name``), ``{"file": ...}`` or an inline polygon
+  ``{"outer": ..., "holes": ..., "spots": ...}``; any of them may add ``"spots"`` to add or
+  move named spots, a ROS file may add ``"simplify"`` and ``"min_hole_area"``.
 
 Polygon file format (TOML; JSON has the same keys)::
 
@@ -325,21 +325,26 @@ def load_map(spec: str | Mapping[str, Any]) -> WorldMap:
         With one line naming the problem and the fix.
     """
     if isinstance(spec, Mapping):
-        unknown = sorted(set(spec) - _SPEC_KEYS)
-        if unknown:
-            raise MapError(f"map section: unknown key {unknown[0]!r}; use name (+ params), file, or outer/holes/spots")
         if "outer" in spec:
-            return map_from_mapping({k: v for k, v in spec.items() if k in _POLY_KEYS}, name=str(spec.get("name", "inline")))
+            unknown = sorted(set(spec) - _POLY_KEYS)
+            if unknown:
+                raise MapError(f"map section: unknown key {unknown[0]!r}; an inline map has outer, holes, spots, name")
+            return map_from_mapping(dict(spec), name=str(spec.get("name", "inline")))
         extra = _spots_of(spec.get("spots"), "map section")
-        if "file" in spec:
+        if "file" in spec and spec["file"]:
+            unknown = sorted(set(spec) - _SPEC_KEYS - {"name", "params"})
+            if unknown:
+                raise MapError(f"map section: unknown key {unknown[0]!r} for a map file; use file, spots, simplify, min_hole_area")
             return _load_file(str(spec["file"]), spec)
         if "name" not in spec:
             raise MapError("map section needs 'name' (a catalogue map) or 'file' (a .yaml/.toml/.json map)")
         params = spec.get("params") or {}
         if not isinstance(params, Mapping):
             raise MapError("map section: 'params' must be a table of factory parameters")
+        # any other key is a factory parameter too: {"name": "pe-tree", "k": 3}
+        loose = {k: v for k, v in spec.items() if k not in _SPEC_KEYS}
         name, more = parse_spec(str(spec["name"]))
-        world_map = _from_catalogue(name, {**more, **params})
+        world_map = _from_catalogue(name, {**more, **loose, **params})
         return world_map.with_spots(extra) if extra else world_map
     if not isinstance(spec, str) or not spec.strip():
         raise MapError(f"map spec {spec!r} must be a catalogue name, a file path or a table")

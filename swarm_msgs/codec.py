@@ -156,15 +156,44 @@ def _blob_dict(name: str, v: Any) -> dict[str, Any]:
     return _blob_value(name, v)
 
 
+def _id_bearing_list(lo: int, hi: int, cap: int = m.MAX_LIST) -> Check:
+    """Fast checker for ``[(id, bearing), ...]``: the hot path of every sensor frame."""
+
+    def chk(name: str, v: Any) -> tuple:
+        if not isinstance(v, (list, tuple)):
+            raise DecodeError(f"{name}: expected list")
+        if len(v) > cap:
+            raise DecodeError(f"{name}: {len(v)} items > cap {cap}")
+        out = []
+        for k, p in enumerate(v):
+            try:
+                i, b = p
+            except (TypeError, ValueError):
+                raise DecodeError(f"{name}[{k}]: expected a pair") from None
+            if type(i) is not int or not lo <= i <= hi:
+                raise DecodeError(f"{name}[{k}]: id {i!r} outside [{lo}, {hi}]")
+            tb = type(b)
+            if tb is int:
+                b = float(b)
+            elif tb is not float:
+                raise DecodeError(f"{name}[{k}]: expected number")
+            if not -PI_TOL <= b <= PI_TOL:  # also false for NaN
+                raise DecodeError(f"{name}[{k}]: bearing {b!r} outside [-pi, pi] or not finite")
+            out.append((i, b))
+        return tuple(out)
+
+    return chk
+
+
 _ID = _int(0, m.MAX_ROBOTS - 1)
 _SEEN_ID = _int(0, m.MAX_ROBOTS)  # robots plus the base beacon
 _LM_ID = _int(0, m.MAX_LANDMARKS)
 _TICK = _int(0, 2**62)
 _BEARING = _float(-PI_TOL, PI_TOL)
-_NEIGHBOURS = _list(_pair(_SEEN_ID, _BEARING))
-_LANDMARKS = _list(_pair(_LM_ID, _BEARING))
+_NEIGHBOURS = _id_bearing_list(0, m.MAX_ROBOTS)
+_LANDMARKS = _id_bearing_list(0, m.MAX_LANDMARKS)
 _TOUCH = _list(_bool, 256)
-_WAYPOINT = _list(_pair(_int(0, m.MAX_LANDMARKS), _BEARING))
+_WAYPOINT = _id_bearing_list(0, m.MAX_LANDMARKS)
 
 SPECS: dict[type, dict[str, Check]] = {
     m.Clock: {
@@ -235,14 +264,11 @@ _REQUIRED = {
 }
 
 
-def _plain(v: Any) -> Any:
-    if isinstance(v, tuple):
-        return [_plain(x) for x in v]
-    if isinstance(v, list):
-        return [_plain(x) for x in v]
-    if isinstance(v, dict):
-        return {k: _plain(x) for k, x in v.items()}
-    return v
+def _np_default(v: Any) -> Any:
+    """msgpack fallback for numpy scalars and arrays that slip into a message."""
+    if hasattr(v, "tolist"):
+        return v.tolist()
+    raise TypeError(f"cannot encode {type(v).__name__}")
 
 
 def encode(msg: Any) -> bytes:
@@ -252,8 +278,8 @@ def encode(msg: Any) -> bytes:
         raise TypeError(f"not a wire message: {cls.__name__}")
     d: dict[str, Any] = {"v": m.SCHEMA_VERSION, "t": _NAMES[cls]}
     for name in _FIELD_NAMES[cls]:
-        d[name] = _plain(getattr(msg, name))
-    return msgpack.packb(d, use_bin_type=True)
+        d[name] = getattr(msg, name)  # msgpack writes tuples as arrays
+    return msgpack.packb(d, use_bin_type=True, default=_np_default)
 
 
 def _unpack(data: Any, what: str) -> dict:

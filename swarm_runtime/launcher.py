@@ -128,6 +128,7 @@ def launch(opts: RunOptions, stop: Any) -> int:
     with_coord = opts.coordinator and bool(sc["run"]["coordinator"])
     t_start = time.monotonic()
     bus: Bus | None = None
+    server: AgentForkServer | None = None
     progress = Progress(int(sc["run"]["max_ticks"]), opts.progress)
     code = 1
     try:
@@ -218,6 +219,8 @@ def launch(opts: RunOptions, stop: Any) -> int:
         if bus is not None:
             bus.close()
         terminate_all(children, grace=3.0)
+        if server is not None:
+            server.stop()
 
 
 def _extra_args(cfg: BusConfig, router: bool = False) -> list[str]:

@@ -8,7 +8,7 @@ Three ways to hurt a run's links, from the cheapest to the most real:
   otherwise delivered after ``delay ± jitter`` seconds (uniform jitter). Drops are decided
   by a hash of (seed, key, n-th message on that key), so the same message sequence is hurt
   the same way whatever the thread interleaving. ``partition=START:DURATION`` drops
-  everything between START and START+DURATION wall seconds after the session opened.
+  everything between START and START+DURATION wall seconds after the process joined.
   This is *datagram* loss — harsher than TCP, where Zenoh's reliable channel never loses a
   message — and it exercises the lockstep timeouts.
 * :class:`LinkProxy` — a TCP relay put between two hosts' routers (``python -m
@@ -224,7 +224,7 @@ class FaultInjector:
                 _, _, fn = heapq.heappop(self._heap)
             try:
                 fn()
-            except Exception:  # pragma: no cover - a closed session while a put was delayed
+            except Exception:  # pragma: no cover - the bus closed while a put was delayed
                 log.debug("delayed message failed", exc_info=True)
 
     def close(self) -> None:

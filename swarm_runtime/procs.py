@@ -124,6 +124,21 @@ class AgentForkServer:
         return Child(name, p)
 
 
+    def stop(self) -> None:
+        """Stop the fork server and the resource tracker and reap them (private CPython
+        hooks, the ones CPython's own tests use; harmless if they are missing)."""
+        import multiprocessing.forkserver as fs
+        import multiprocessing.resource_tracker as rt
+
+        for obj in (getattr(fs, "_forkserver", None), getattr(rt, "_resource_tracker", None)):
+            stop = getattr(obj, "_stop", None)
+            if stop is not None:
+                try:
+                    stop()
+                except Exception:  # pragma: no cover
+                    log.debug("could not stop %r", obj, exc_info=True)
+
+
 def terminate_all(children: Sequence[Child], grace: float = 5.0) -> dict[str, int | None]:
     """SIGTERM every live child, wait up to ``grace`` s, SIGKILL the rest; return exit codes."""
     for c in children:

@@ -76,6 +76,7 @@ class WorldNode:
         self.expect_coordinator = expect_coordinator
         self.cv = threading.Condition()
         self.cmds: dict[int, tuple[float, float]] = {}
+        self.waiting: set[int] = set()
         self.tick = 0
         self.alive: set[int] = set()
         self.gone: set[int] = set()
@@ -108,7 +109,9 @@ class WorldNode:
             if cmd.tick == self.tick:
                 self.cmds[rid] = (cmd.vx, cmd.vy)
                 self.last_cmd_wall[rid] = time.monotonic()
-                self.cv.notify_all()
+                self.waiting.discard(rid)
+                if not self.waiting:  # wake the tick loop once, not once per robot
+                    self.cv.notify_all()
 
     def on_ack(self, key: str, ack: CoordAck) -> None:
         with self.cv:
@@ -140,6 +143,7 @@ class WorldNode:
                         self.stats["drop_latency_s"][str(rid)] = round(lat, 3)
                         log.warning("robot %d lost its liveliness token (%.3f s after its last command): failed", rid, lat)
                     self.alive.discard(rid)
+                    self.waiting.discard(rid)
                     self.gone.add(rid)
             self.cv.notify_all()
 
@@ -197,6 +201,7 @@ class WorldNode:
                 self.tick = t
                 self.cmds = {}
                 self.ack = None
+                self.waiting = set(self.alive)
                 for rid in list(self.gone):
                     self.world.fail(rid)
                     self.gone.discard(rid)
@@ -249,7 +254,7 @@ class WorldNode:
         deadline = time.monotonic() + timeout
         with self.cv:
             while not self.stop:
-                cmds_ok = all(r in self.cmds for r in self.alive)
+                cmds_ok = not self.waiting
                 ack_ok = (not self.expect_coordinator) or self.ack is not None or not self.coord_alive
                 if cmds_ok and ack_ok:
                     return

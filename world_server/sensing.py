@@ -36,7 +36,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
-from typing import Mapping, NamedTuple, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,8 +45,9 @@ from scipy.spatial import cKDTree
 from swarm_maps.model import WorldMap
 from world_server.geometry import WallIndex, wrap_angle
 from world_server.landmarks import Landmarks
+from world_server.readings import Detections, Reading
 
-__all__ = ["SensingParams", "Reading", "Sensor"]
+__all__ = ["SensingParams", "Reading", "Detections", "Sensor"]  # Reading, Detections: world_server.readings
 
 logger = logging.getLogger(__name__)
 
@@ -90,23 +91,6 @@ class SensingParams:
             raise ValueError(f"sensing: p_miss={self.p_miss}, p_confuse={self.p_confuse} must be in [0, 1]")
 
 
-class Reading(NamedTuple):
-    """What one robot senses in one tick (local frame, radians in [-π, π))."""
-
-    neighbours: list[tuple[int, float]]
-    touch: tuple[bool, ...]
-    landmarks: list[tuple[int, float]]
-    compass: float | None
-
-
-def _group(rows: NDArray[np.int64], ids: NDArray[np.int64], bearings: NDArray[np.float64], n: int) -> list[list[tuple[int, float]]]:
-    """Split directed detections into one list per observer row (in detection order)."""
-    order = np.argsort(rows, kind="stable")
-    pairs = list(zip(ids[order].tolist(), bearings[order].tolist()))
-    bounds = np.searchsorted(rows[order], np.arange(n + 1)).tolist()
-    return [pairs[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
-
-
 class Sensor:
     """Sensing of a swarm in one map.
 
@@ -140,12 +124,7 @@ class Sensor:
         if landmarks is not None and len(landmarks):
             self._lm_tree = cKDTree(landmarks.xy)
             self._lm_lb = np.maximum(world_map.clearance(landmarks.xy) - 2 * _SHORTEN, 0.0)
-            self._is_edge = landmarks.kind == "edge"
-            self._edge_reach = np.where(
-                self._is_edge,
-                0.5 * np.hypot(landmarks.ends[:, 2] - landmarks.ends[:, 0], landmarks.ends[:, 3] - landmarks.ends[:, 1]),
-                0.0,
-            )
+            self._is_edge = landmarks.kind == "edge"  # an edge in range has its midpoint in range
 
     # ------------------------------------------------------------------ pieces
     def _robot_pairs(
@@ -254,6 +233,60 @@ class Sensor:
         return rows, ids, keep
 
     # ------------------------------------------------------------------ main
+    def detect(
+        self,
+        ids: NDArray[np.int64],
+        xy: NDArray[np.float64],
+        heading: NDArray[np.float64],
+        visible: NDArray[np.bool_],
+        contacts: Mapping[int, Sequence[float]] | tuple[NDArray[np.int64], NDArray[np.float64]],
+        rng: np.random.Generator,
+        beacons: Mapping[int, tuple[float, float]] | None = None,
+        observers: NDArray[np.bool_] | None = None,
+    ) -> Detections:
+        """All detections of the tick as flat arrays (see :meth:`sense` for the parameters)."""
+        p = self.params
+        ids = np.asarray(ids, dtype=np.int64)
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        heading = np.asarray(heading, dtype=float)
+        visible = np.asarray(visible, dtype=bool)
+        observers = visible if observers is None else np.asarray(observers, dtype=bool)
+        vis_rows = np.flatnonzero(visible)
+        beacon_ids = np.array(list((beacons or {}).keys()), dtype=np.int64)
+        beacon_xy = np.array(list((beacons or {}).values()), dtype=float).reshape(-1, 2)
+        pts = np.vstack([xy[vis_rows], beacon_xy])
+        nv = len(vis_rows)
+        all_ids = np.concatenate([ids[vis_rows], beacon_ids])
+        i, j = self._robot_pairs(pts, nv)
+        # directed detections: i sees j always; j sees i only when j is a robot
+        jr = j < nv
+        obs_pt = np.concatenate([i, j[jr]])
+        tgt_pt = np.concatenate([j, i[jr]])
+        obs_row = vis_rows[obs_pt]
+        d = pts[tgt_pt] - pts[obs_pt]
+        world = np.arctan2(d[:, 1], d[:, 0])
+        noise = rng.normal(0.0, p.sigma, len(world)) if p.sigma > 0 else 0.0
+        bearing = wrap_angle(world - heading[obs_row] + noise)
+        tgt_id = all_ids[tgt_pt]
+        sel = observers[obs_row]
+        obs_row, tgt_id, bearing = obs_row[sel], tgt_id[sel], bearing[sel]
+        obs_row, tgt_id, keep = self._faults(obs_row, tgt_id, np.sort(all_ids), rng)
+        n_rows, n_ids, n_b = obs_row[keep], tgt_id[keep], bearing[keep]
+
+        l_rows = l_ids = np.zeros(0, dtype=np.int64)
+        l_b = np.zeros(0)
+        obs_idx = np.flatnonzero(observers)
+        if self._lm_tree is not None and self.landmarks is not None and len(obs_idx):
+            o, lm = self._landmark_hits(xy[obs_idx])
+            o = obs_idx[o]
+            d = self.landmarks.xy[lm] - xy[o]
+            noise = rng.normal(0.0, p.sigma, len(lm)) if p.sigma > 0 else 0.0
+            lb = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - heading[o] + noise)
+            o, lid, keep = self._faults(o, self.landmarks.ids[lm], np.sort(self.landmarks.ids), rng)
+            l_rows, l_ids, l_b = o[keep], lid[keep], lb[keep]
+        return Detections(ids, observers, n_rows, n_ids, n_b, l_rows, l_ids, l_b, self._touch(ids, heading, contacts),
+                          heading if p.compass else None)
+
     def sense(
         self,
         ids: NDArray[np.int64],
@@ -285,54 +318,10 @@ class Sensor:
         Returns
         -------
         dict
-            Robot ID -> :class:`Reading`, for observers only.
+            Robot ID -> :class:`Reading`, for observers only; neighbour and landmark lists in
+            detection order.
         """
-        p = self.params
-        ids = np.asarray(ids, dtype=np.int64)
-        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        heading = np.asarray(heading, dtype=float)
-        visible = np.asarray(visible, dtype=bool)
-        observers = visible if observers is None else np.asarray(observers, dtype=bool)
-        vis_rows = np.flatnonzero(visible)
-        beacon_ids = np.array(list((beacons or {}).keys()), dtype=np.int64)
-        beacon_xy = np.array(list((beacons or {}).values()), dtype=float).reshape(-1, 2)
-        pts = np.vstack([xy[vis_rows], beacon_xy])
-        nv = len(vis_rows)
-        all_ids = np.concatenate([ids[vis_rows], beacon_ids])
-        i, j = self._robot_pairs(pts, nv)
-        # directed detections: i sees j always; j sees i only when j is a robot
-        jr = j < nv
-        obs_pt = np.concatenate([i, j[jr]])
-        tgt_pt = np.concatenate([j, i[jr]])
-        obs_row = vis_rows[obs_pt]
-        d = pts[tgt_pt] - pts[obs_pt]
-        world = np.arctan2(d[:, 1], d[:, 0])
-        noise = rng.normal(0.0, p.sigma, len(world)) if p.sigma > 0 else 0.0
-        bearing = wrap_angle(world - heading[obs_row] + noise)
-        tgt_id = all_ids[tgt_pt]
-        sel = observers[obs_row]
-        obs_row, tgt_id, bearing = obs_row[sel], tgt_id[sel], bearing[sel]
-        obs_row, tgt_id, keep = self._faults(obs_row, tgt_id, np.sort(all_ids), rng)
-        neigh = _group(obs_row[keep], tgt_id[keep], bearing[keep], len(ids))
-
-        lm_lists: list[list[tuple[int, float]]] = [[] for _ in range(len(ids))]
-        obs_idx = np.flatnonzero(observers)
-        if self._lm_tree is not None and self.landmarks is not None and len(obs_idx):
-            o, lm = self._landmark_hits(xy[obs_idx])
-            o = obs_idx[o]
-            d = self.landmarks.xy[lm] - xy[o]
-            noise = rng.normal(0.0, p.sigma, len(lm)) if p.sigma > 0 else 0.0
-            lb = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - heading[o] + noise)
-            o, lid, keep = self._faults(o, self.landmarks.ids[lm], np.sort(self.landmarks.ids), rng)
-            lm_lists = _group(o[keep], lid[keep], lb[keep], len(ids))
-
-        touch = self._touch(ids, heading, contacts)
-        no_touch = (False,) * p.n_touch
-        ids_l = ids.tolist()
-        comp = heading.tolist() if p.compass else [None] * len(ids)
-        return {
-            ids_l[k]: Reading(neigh[k], touch.get(k, no_touch), lm_lists[k], comp[k]) for k in obs_idx.tolist()
-        }
+        return self.detect(ids, xy, heading, visible, contacts, rng, beacons, observers).readings(self.params.n_touch)
 
     def _touch(
         self,

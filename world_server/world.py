@@ -42,7 +42,7 @@ from swarm_maps.model import WorldMap, base_spot
 from swarm_msgs import BASE_ID, MAX_ROBOTS, SensorFrame
 from world_server.landmarks import Landmarks, generate_landmarks
 from world_server.physics import Physics
-from world_server.sensing import Reading, SensingParams, Sensor
+from world_server.sensing import Detections, Reading, SensingParams, Sensor
 
 __all__ = ["World"]
 
@@ -124,6 +124,7 @@ class World:
             for rid, h in zip(ids, heading):
                 self.physics.add_robot(rid, self.base_xy, float(h), deployed=False)
         self._frames: dict[int, SensorFrame] | None = None
+        self._detections: Detections | None = None
 
     # ------------------------------------------------------------------ helpers
     def _rng(self, stream: int, *key: int) -> np.random.Generator:
@@ -183,11 +184,13 @@ class World:
                     break
         self.physics.place(int(rid), (float(spot[0]), float(spot[1])))
         self._frames = None
+        self._detections = None
 
     def fail(self, rid: int) -> None:
         """Make robot ``rid`` inert (§3.4.1): an obstacle, invisible to bearings, no frames."""
         self.physics.fail(int(rid))
         self._frames = None
+        self._detections = None
 
     def step(self, commands: Mapping[int, Any]) -> None:
         """Apply local-frame velocity commands ``{rid: (vx, vy)}`` (or objects with ``vx``, ``vy``)
@@ -211,16 +214,22 @@ class World:
         self.physics.step()
         self.tick += 1
         self._frames = None
+        self._detections = None
 
     # ------------------------------------------------------------------ outputs
+    def detections(self) -> Detections:
+        """Every detection of the current tick as flat arrays (:meth:`Sensor.detect`)."""
+        if self._detections is None:
+            ids, xy, heading, deployed, failed = self.physics.state()
+            self._detections = self.sensor.detect(
+                ids, xy, heading, deployed & ~failed, self.physics.contact_arrays(),
+                self._rng(_STREAM_NOISE, self.tick), beacons={BASE_ID: self.base_xy},
+            )
+        return self._detections
+
     def readings(self) -> dict[int, Reading]:
         """Raw :class:`Reading` of every deployed live robot for the current tick."""
-        ids, xy, heading, deployed, failed = self.physics.state()
-        live = deployed & ~failed
-        return self.sensor.sense(
-            ids, xy, heading, live, self.physics.contact_arrays(), self._rng(_STREAM_NOISE, self.tick),
-            beacons={BASE_ID: self.base_xy},
-        )
+        return self.detections().readings(self.params.n_touch)
 
     def frames(self) -> dict[int, SensorFrame]:
         """One :class:`SensorFrame` per robot that is not failed (depot robots: deployed=False)."""

@@ -103,6 +103,7 @@ class CoverageMission(Mission):
         self.done = False
         self.tick = 0
         self._tested: set[tuple[int, int, int]] = set()
+        self._dirty = False
 
     # ------------------------------------------------------------------ bookkeeping
     def _task(self, rid: int, kind: str, *, waypoints: tuple = (), ids: tuple[int, ...] = (),
@@ -144,6 +145,7 @@ class CoverageMission(Mission):
                 self._reset_acc(rid)
                 if rid == self.source:
                     self.source = None
+                self._dirty = True
         moving = set(self.waiting)
         for rid in self.deployed:
             o = self.obs.get(rid)
@@ -254,7 +256,8 @@ class CoverageMission(Mission):
         self._plan(tick, out)
 
     def _phase_done(self, tick: int, out: MissionOutput) -> None:
-        if tick - self.phase_tick >= self.recheck_ticks:
+        if self._dirty or tick - self.phase_tick >= self.recheck_ticks:
+            self._dirty = False
             self.phase_tick = tick
             self._plan(tick, out)
 

@@ -15,7 +15,7 @@ Dissertation §5.2 (global compass granted). Every tick:
 
 Robots that see no landmark, or reach no frontier, random-walk for ``walk_time`` s.
 
-Mission parameters (``[mission]``): ``beta`` (0.5, β of eq. 5.3), ``time_factor`` (20: the
+Mission parameters (``[mission]``): ``beta`` (0.5, β of eq. 5.3), ``time_factor`` (6: the
 phase-2 time limit is ``time_factor · δ / v_max`` s, δ = ``sensing.landmark_delta``),
 ``follow_time`` (120 s, per waypoint 10 s more), ``walk_time`` (10 s), ``replan_every``
 (20 ticks: the navigation graph is rebuilt at most this often), ``max_failures`` (2
@@ -152,7 +152,7 @@ class ExplorationMission(LandmarkComplexBuilder):
         super().__init__(config, robot_ids, rng, complex_factory)
         p = self.params
         self.beta = float(p.get("beta", 0.5))
-        self.time_limit = float(p.get("time_limit", float(p.get("time_factor", 20.0)) * self.delta / self.v_max))
+        self.time_limit = float(p.get("time_limit", float(p.get("time_factor", 6.0)) * self.delta / self.v_max))
         self.follow_time = float(p.get("follow_time", 120.0))
         self.walk_time = float(p.get("walk_time", 10.0))
         self.max_failures = int(p.get("max_failures", 2))

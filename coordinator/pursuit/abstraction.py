@@ -116,6 +116,9 @@ class Abstraction:
     moves : dict of numpy arrays
         Non-bijective moves ``p``, ``q`` (ranks) with ``fwd``/``rev`` ρ ids, for refinement.
     stats : dict
+    witnesses : dict[int, list[tuple[int, int]]]
+        A few bijective moves (ranks) per state whose transport is a non-trivial monodromy
+        element, used by refinement to build loops.
     """
 
     graph: PursuitGraph
@@ -131,6 +134,7 @@ class Abstraction:
     rhos: list[tuple[int, ...]]
     moves: dict[str, np.ndarray]
     stats: dict[str, float] = field(default_factory=dict)
+    witnesses: dict[int, list[tuple[int, int]]] = field(default_factory=dict)
 
     def state_of(self, config: tuple[int, ...]) -> int:
         """γ(p) for a sorted tuple."""
@@ -231,6 +235,7 @@ def build_abstraction(graph: PursuitGraph, n: int, space: ConfigurationSpace, si
     k[labels] = ncomp
     # monodromy: g = phi_q ∘ sigma ∘ phi_p^-1 over every bijective move
     generators: dict[int, list[Perm]] = {}
+    witnesses: dict[int, list[tuple[int, int]]] = {}
     if len(bp):
         uniq, inverse = _unique_triples(phi[bp], bs, phi[bq], len(perms))
         gen_id = np.full(len(uniq), -1, dtype=np.int64)
@@ -246,6 +251,13 @@ def build_abstraction(graph: PursuitGraph, n: int, space: ConfigurationSpace, si
         per_edge = gen_id[inverse]
         hit = per_edge >= 0
         if hit.any():
+            idx = np.flatnonzero(hit)
+            st_of = labels[bp[idx]]
+            order = np.argsort(st_of, kind="stable")
+            for e in idx[order].tolist():
+                lst = witnesses.setdefault(int(labels[bp[e]]), [])
+                if len(lst) < 8:
+                    lst.append((int(bp[e]), int(bq[e])))
             pairs = np.unique(np.stack([labels[bp[hit]].astype(np.int64), per_edge[hit]], axis=1), axis=0)
             for st, gi in pairs.tolist():
                 lst = generators.setdefault(int(st), [])
@@ -298,4 +310,6 @@ def build_abstraction(graph: PursuitGraph, n: int, space: ConfigurationSpace, si
         "abstract_transitions": float(sum(len(t) for t in transitions)),
         "monodromy_states": float(len(generators)),
     }
-    return Abstraction(graph, n, space, int(n_states), labels, phi, perms, k, generators, transitions, rhos, moves, stats)
+    ab = Abstraction(graph, n, space, int(n_states), labels, phi, perms, k, generators, transitions, rhos, moves, stats)
+    ab.witnesses = witnesses
+    return ab

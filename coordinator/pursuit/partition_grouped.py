@@ -44,72 +44,100 @@ Perm = tuple[int, ...]
 MEMO_LIMIT = 50_000  # memoised components kept at once (small ones recur across rests)
 
 
-def _blocks(comp: int, adj: dict[int, int] | tuple[int, ...]) -> tuple[dict[int, tuple[int, ...]], dict[int, int], set[tuple[int, int]]]:
-    """Pieces of C − x for every x ∈ C, block counts and bridges, from one DFS (Tarjan).
+def _blocks(comp: int, adj: dict[int, int] | tuple[int, ...]) -> tuple[dict[int, tuple[int, ...]], set[int]]:
+    """Pieces of C − x for every x ∈ C and the bridges of C, from one DFS (Tarjan).
 
     A DFS child c of x with low(c) ≥ disc(x) hangs off x alone, so its subtree is a piece of
     C − x; what remains of C − x (if anything) is the piece holding x's DFS parent. The
-    number of blocks (biconnected components) containing x is the number of its pieces; a
+    number of pieces of C − x is the number of blocks (biconnected components) holding x; a
     tree edge (x, c) with low(c) > disc(x) is a bridge. O(|C| + |E(C)|).
 
     Returns
     -------
     pieces : dict
         x → pieces of C − x (bitmasks sorted by lowest vertex).
-    blocks : dict
-        x → number of blocks of C containing x.
-    bridges : set of (u, v)
-        Bridges of C with u < v.
+    bridges : set of int
+        Bridges (u, v) of C encoded as ``(1 << u) | (1 << v)``.
     """
+    size = comp.bit_length()
     root = (comp & -comp).bit_length() - 1
-    disc = {root: 0}
-    low = {root: 0}
-    sub = {root: 1 << root}
-    sep: dict[int, list[int]] = {root: []}
-    bridges: set[tuple[int, int]] = set()
-    stack = [(root, adj[root] & comp)]
+    disc = [-1] * size
+    low = [0] * size
+    sub = [0] * size
+    sep: list[list[int] | None] = [None] * size
+    disc[root] = 0
+    sub[root] = 1 << root
+    bridges: set[int] = set()
+    stack_v = [root]
+    stack_t = [adj[root] & comp]
+    order = [root]
     t = 1
-    while stack:
-        v, todo = stack[-1]
+    while stack_v:
+        todo = stack_t[-1]
+        v = stack_v[-1]
         if todo:
             lw = todo & -todo
-            stack[-1] = (v, todo ^ lw)
+            stack_t[-1] = todo ^ lw
             w = lw.bit_length() - 1
-            if w in disc:
-                if disc[w] < low[v]:
-                    low[v] = disc[w]
+            d = disc[w]
+            if d >= 0:
+                if d < low[v]:
+                    low[v] = d
             else:
                 disc[w] = low[w] = t
                 t += 1
                 sub[w] = lw
-                sep[w] = []
-                stack.append((w, adj[w] & comp & ~(1 << v)))
+                stack_v.append(w)
+                stack_t.append(adj[w] & comp & ~(1 << v))
+                order.append(w)
         else:
-            stack.pop()
-            if stack:
-                u = stack[-1][0]
+            stack_v.pop()
+            stack_t.pop()
+            if stack_v:
+                u = stack_v[-1]
                 sub[u] |= sub[v]
-                if low[v] < low[u]:
-                    low[u] = low[v]
-                if low[v] >= disc[u]:
-                    sep[u].append(v)
-                    if low[v] > disc[u]:
-                        bridges.add((u, v) if u < v else (v, u))
+                lv = low[v]
+                if lv < low[u]:
+                    low[u] = lv
+                du = disc[u]
+                if lv >= du:
+                    kids = sep[u]
+                    if kids is None:
+                        sep[u] = [v]
+                    else:
+                        kids.append(v)
+                    if lv > du:
+                        bridges.add((1 << u) | (1 << v))
     pieces: dict[int, tuple[int, ...]] = {}
-    for x, kids in sep.items():
+    for x in order:
         rest = comp & ~(1 << x)
-        if not kids:
+        kids = sep[x]
+        if kids is None:
             pieces[x] = (rest,) if rest else ()
+            continue
+        if len(kids) == 1:
+            m = sub[kids[0]]
+            rest &= ~m
+            if not rest:
+                pieces[x] = (m,)
+            elif (m & -m) < (rest & -rest):
+                pieces[x] = (m, rest)
+            else:
+                pieces[x] = (rest, m)
             continue
         ps = [sub[c] for c in kids]
         for m in ps:
             rest &= ~m
         if rest:
             ps.append(rest)
-        if len(ps) > 1:
-            ps.sort(key=lambda m: m & -m)
+        ps.sort(key=lambda m: m & -m)
         pieces[x] = tuple(ps)
-    return pieces, {x: len(p) for x, p in pieces.items()}, bridges
+    return pieces, bridges
+
+
+_SWAP: Perm = (1, 0)
+_ID2: Perm = (0, 1)
+_ONE: Perm = (0,)
 
 
 class _Component:
@@ -118,45 +146,115 @@ class _Component:
     A move x → y along an edge of C is bijective exactly when (a) the edge is a bridge and x
     and y both lie in two blocks (a corridor: one piece behind, one ahead), or (b) the edge
     lies in a block of ≥ 3 vertices and neither x nor y is a cut vertex (C − x and C − y are
-    both connected). Otherwise a piece appears, vanishes or two pieces merge. Edges of G
-    that the evader graph lacks (blocked, §6.2.1) are tested on the pieces directly.
-    Bridges form a forest and non-cut moves keep the single piece, so local loops transport
-    trivially except through such blocked edges, which are checked and reported in ``holo``.
+    both connected). Otherwise a piece appears, vanishes or two pieces merge.
+
+    Moves of kind (b) keep the single piece and bridges form a forest, so loops of local
+    moves transport trivially. Edges of G that the evader graph lacks (blocked, §6.2.1) break
+    that argument: a component holding one is handled by :meth:`_general`, which tests every
+    move on the pieces, transports frames breadth-first and reports loops that permute
+    pieces in ``holo``.
     """
 
-    __slots__ = ("pieces", "lows", "rep", "frame", "nonbij", "holo")
+    __slots__ = ("pieces", "rep", "frame", "nonbij", "holo")
 
     def __init__(self, comp: int, move_adj: tuple[int, ...], flood_adj: dict[int, int] | tuple[int, ...]) -> None:
-        verts = bits(comp)
-        pieces, nblk, bridges = _blocks(comp, flood_adj)
+        pieces, bridges = _blocks(comp, flood_adj)
         self.pieces = pieces
-        self.lows = {x: tuple(m & -m for m in ps) for x, ps in pieces.items()}
         self.nonbij: list[tuple[int, int, tuple[tuple[int, int], ...]]] = []
         self.holo: list[tuple[int, int, Perm]] = []
-        one: Perm = (0,)
-        nbrs: dict[int, list[tuple[int, Perm]]] = {x: [] for x in verts}
-        for x in verts:
-            px, bx = pieces[x], nblk[x]
+        if flood_adj is not move_adj and any(move_adj[x] & comp & ~flood_adj[x] for x in pieces):
+            self._general(comp, move_adj, flood_adj, bridges)
+        else:
+            self._fast(comp, move_adj, bridges)
+
+    def _kind(self, x: int, y: int, bridges: set[int], big: bool) -> int:
+        """0: not bijective, 1: bijective keeping one piece, 2: corridor, pieces kept, 3: swapped."""
+        px, py = self.pieces[x], self.pieces[y]
+        if len(px) == 1 and len(py) == 1:
+            return 1 if big else 0
+        if len(px) == 2 and len(py) == 2 and ((1 << x) | (1 << y)) in bridges:
+            # the piece of C−x holding y ↔ the piece of C−y away from x, and vice versa
+            return 3 if (0 if (px[0] >> y) & 1 else 1) == (0 if (py[0] >> x) & 1 else 1) else 2
+        return 0
+
+    def _fast(self, comp: int, move_adj: tuple[int, ...], bridges: set[int]) -> None:
+        pieces, nonbij = self.pieces, self.nonbij
+        big = comp.bit_count() >= 3
+        parent: dict[int, int] = {}
+        chain: dict[int, list[tuple[int, bool]]] = {}
+
+        def find(x: int) -> int:
+            r = x
+            while True:
+                p = parent.get(r)
+                if p is None:
+                    break
+                r = p
+            while x != r:
+                nxt = parent[x]
+                parent[x] = r
+                x = nxt
+            return r
+
+        for x in pieces:
+            higher = move_adj[x] & comp & ~((2 << x) - 1)
+            while higher:
+                lw = higher & -higher
+                higher ^= lw
+                y = lw.bit_length() - 1
+                kind = self._kind(x, y, bridges, big)
+                if kind == 0:
+                    nonbij.append((x, y, transition_relation(pieces[x], pieces[y])))
+                    continue
+                if kind >= 2:
+                    chain.setdefault(x, []).append((y, kind == 3))
+                    chain.setdefault(y, []).append((x, kind == 3))
+                rx, ry = find(x), find(y)
+                if rx != ry:
+                    parent[rx] = ry
+        rep = {x: find(x) for x in pieces}
+        frame: dict[int, Perm] = {}
+        for x, px in pieces.items():
+            if len(px) != 2:
+                frame[x] = _ONE if px else ()
+            elif rep[x] == x:
+                frame[x] = _ID2
+                todo = [x]
+                while todo:
+                    v = todo.pop()
+                    fv = frame[v]
+                    for w, swap in chain.get(v, ()):
+                        if w not in frame:
+                            frame[w] = (fv[1], fv[0]) if swap else fv
+                            todo.append(w)
+        self.rep = rep
+        self.frame = frame
+
+    def _general(
+        self, comp: int, move_adj: tuple[int, ...], flood_adj: dict[int, int] | tuple[int, ...], bridges: set[int]
+    ) -> None:
+        pieces = self.pieces
+        big = comp.bit_count() >= 3
+        nbrs: dict[int, list[tuple[int, Perm]]] = {x: [] for x in pieces}
+        for x in pieces:
             for y in bits(move_adj[x] & comp):
                 if y < x:
                     continue
-                py, by = pieces[y], nblk[y]
+                px, py = pieces[x], pieces[y]
                 sigma: Perm | None
                 if not (flood_adj[x] >> y) & 1:
                     sigma = match_components(px, py)
-                elif (x, y) in bridges:
-                    sigma = match_components(px, py) if bx == 2 and by == 2 else None
                 else:
-                    sigma = one if bx == 1 and by == 1 else None
+                    kind = self._kind(x, y, bridges, big)
+                    sigma = None if kind == 0 else (_ONE if kind == 1 else (_ID2 if kind == 2 else _SWAP))
                 if sigma is None:
                     self.nonbij.append((x, y, transition_relation(px, py)))
                 else:
                     nbrs[x].append((y, sigma))
                     nbrs[y].append((x, invert(sigma)))
-        # spanning forest of the bijective moves; frame[x]: pieces of x -> pieces of rep
         rep: dict[int, int] = {}
         frame: dict[int, Perm] = {}
-        for r in verts:
+        for r in pieces:
             if r in rep:
                 continue
             rep[r] = r
@@ -166,12 +264,12 @@ class _Component:
                 x = todo.pop()
                 fx = frame[x]
                 for y, sg in nbrs[x]:
-                    # sg: pieces of x -> pieces of y; frame[y] = frame[x] ∘ sg^-1
+                    fy = compose(fx, invert(sg))  # frame[y] = frame[x] ∘ sg⁻¹
                     if y not in rep:
                         rep[y] = r
-                        frame[y] = fx if sg == one else compose(fx, invert(sg))
+                        frame[y] = fy
                         todo.append(y)
-                    elif y > x and frame[y] != compose(fx, invert(sg)):
+                    elif y > x and frame[y] != fy:
                         self.holo.append((x, y, sg))
         self.rep = rep
         self.frame = frame
@@ -313,13 +411,15 @@ class _Grouped:
                 c = self.memo[key] = _Component(comp, g.adjacency, flood_adj)
             info[ci] = c
             others = lows[:ci] + lows[ci + 1 :]
-            for x in bits(comp):
-                pl = c.lows[x]
+            km = k0 - 1
+            for x, pl in c.pieces.items():
                 if len(pl) == 1:
-                    px[x] = (bisect_left(others, pl[0]),)
+                    m = pl[0]
+                    px[x] = (bisect_left(others, m & -m),)
+                    kx[x] = k0
                 else:
-                    px[x] = tuple(bisect_left(others, low) + i for i, low in enumerate(pl))
-                kx[x] = k0 - 1 + len(pl)
+                    px[x] = tuple(bisect_left(others, m & -m) + i for i, m in enumerate(pl))
+                    kx[x] = km + len(pl)
         nc = sink.ncomp
         for x in range(n_v):
             nc[ranks[x]] = kx[x]

@@ -160,23 +160,36 @@ class SimplicialComplex:
         level: dict[tuple[int, ...], int] = {}
         for i, v in enumerate(labels):
             level[(i,)] = K._append(0, frozenset((v,)), ())
+        lab = labels.__getitem__
         k = 1
         while level and k <= top:
             nxt: dict[tuple[int, ...], int] = {}
             K._ensure_dim(k)
-            for t in level:
-                cand = set(higher[t[0]])
-                for u in t[1:]:
-                    cand &= higher[u]
+            simp, index, faces, cof, cof_below = K._simp[k], K._idx[k], K._faces[k], K._cof[k], K._cof[k - 1]
+            check = accept if k >= 2 else None
+            for t, tid in level.items():
+                cand = higher[t[0]].intersection(*[higher[u] for u in t[1:]]) if k > 1 else higher[t[0]]
                 for w in sorted(cand):
                     s = t + (w,)
-                    if k >= 2 and accept is not None and not accept(s):
+                    if check is not None and not check(s):
                         continue
-                    fids = [level.get(s[:i] + s[i + 1 :]) for i in range(k + 1)]
-                    if any(f is None for f in fids):
+                    if k == 1:  # vertex i has index i
+                        fids = [w, tid]
+                    elif k == 2:
+                        fids = [level.get((t[1], w)), level.get((t[0], w)), tid]
+                    else:
+                        fids = [level.get(s[:i] + s[i + 1 :]) for i in range(k)] + [tid]
+                    if None in fids:
                         continue
-                    fs = frozenset(labels[i] for i in s)
-                    nxt[s] = K._append(k, fs, fids)  # type: ignore[arg-type]
+                    fs = frozenset(map(lab, s))
+                    idx = len(simp)
+                    simp.append(fs)
+                    index[fs] = idx
+                    cof.append([])
+                    faces.extend(fids)  # type: ignore[arg-type]
+                    for f in fids:
+                        cof_below[f].append(idx)  # type: ignore[index]
+                    nxt[s] = idx
             level = nxt
             k += 1
         while K._simp and not K._simp[-1]:

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from collections.abc import Hashable
 from typing import Any
 
 import numpy as np

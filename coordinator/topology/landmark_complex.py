@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import numbers
 from collections.abc import Hashable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -48,6 +49,11 @@ POLICIES = ("mean", "first", "last")
 def wrap_angle(a: float) -> float:
     """Wrap an angle [rad] to [-pi, pi) (the §5.1 bearing range)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _json_id(robot: Hashable) -> int | str:
+    """A robot ID as JSON can hold it (numpy integers become int)."""
+    return int(robot) if isinstance(robot, numbers.Integral) else str(robot)
 
 
 @dataclass
@@ -122,11 +128,11 @@ class LandmarkComplex:
             raise InvalidInput(f"bearings must map landmark ID -> bearing [rad], got {type(bearings).__name__}")
         clean: dict[int, float] = {}
         for lid, b in bearings.items():
-            if isinstance(lid, bool) or not isinstance(lid, int):
-                raise InvalidInput(f"landmark ID {lid!r} is not an int")
-            if isinstance(b, bool) or not isinstance(b, (int, float)) or not math.isfinite(b):
+            if isinstance(lid, bool) or not isinstance(lid, numbers.Integral):
+                raise InvalidInput(f"landmark ID {lid!r} is not an integer")
+            if isinstance(b, bool) or not isinstance(b, numbers.Real) or not math.isfinite(b):
                 raise InvalidInput(f"bearing {b!r} of landmark {lid} is not a finite angle [rad]")
-            clean[lid] = wrap_angle(float(b))
+            clean[int(lid)] = wrap_angle(float(b))
         if not clean:
             return None
         s = frozenset(clean)
@@ -304,7 +310,7 @@ class LandmarkComplex:
                     "cos": [e.cos[i] for i in ids],
                     "sin": [e.sin[i] for i in ids],
                     "count": e.count,
-                    "observers": [o for o in e.observers if isinstance(o, (int, str))],
+                    "observers": [_json_id(o) for o in e.observers if isinstance(o, (numbers.Integral, str))],
                 }
             )
         doc = {"format": FORMAT, "version": VERSION, "max_dim": self.max_dim, "blt_policy": self.blt_policy}

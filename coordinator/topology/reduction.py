@@ -12,8 +12,11 @@ to ranks and kernels of boundary maps d_k over Z2. Two tools live here:
   no other live cell) is in no cycle, so it is dropped, and (ii) two cells sharing a face
   that lies in exactly those two cells have equal coefficients in every cycle, so the
   connected components of the "shares a face of degree 2" graph are merged into single
-  columns. Both steps are vectorised with numpy/scipy; what is left (cells around faces
-  of degree >= 3, e.g. hollow tetrahedra) is small and goes to :func:`reduce_columns`.
+  cells (a whole component dies with any member that has a free face). Each round is
+  vectorised with numpy/scipy and keeps only the incidences with faces of degree >= 3,
+  so later rounds work on a compressed problem; what is left when no face of degree 1
+  or 2 remains (cells around hollow tetrahedra and the like) goes to
+  :func:`reduce_columns`.
 
 >>> reduce_columns([0b011, 0b110, 0b101]).rank
 2
@@ -157,10 +160,10 @@ def cycle_space(
 
     Notes
     -----
-    Exact pre-elimination (see the module docstring), repeated until stable, then
-    :func:`reduce_columns` on the merged columns restricted to faces of degree >= 3.
-    Each round is O(m log m) in numpy; the number of rounds is small in practice (each
-    drops at least one merged component).
+    Exact pre-elimination (see the module docstring), repeated until no face of degree 1
+    or 2 is left, then :func:`reduce_columns` on the merged cells' odd-incidence faces.
+    Each round is O(I log I) in numpy for I remaining incidences and strictly shrinks the
+    problem; in practice (Rips complexes of swarms) two or three rounds suffice.
 
     Examples
     --------

@@ -237,9 +237,9 @@ def sufficient_set(K: SimplicialComplex, fence_edges: Iterable[Iterable[Hashable
     set
         Vertices of a relative 2-cycle through every fence vertex, with few vertices,
         together with every fence vertex and every vertex in no triangle (no 2-cycle can
-        vouch for those). The remaining robots are redundant. If no combination of
-        generators reaches every fence vertex that lies in a triangle, nothing is provably
-        redundant and all vertices are returned (with a warning).
+        vouch for those). The remaining robots are redundant. If no relative 2-cycle runs
+        along the fence (e.g. the fence is not closed, so it bounds nothing), nothing is
+        provably redundant and all vertices are returned (with a warning).
 
     Raises
     ------
@@ -276,7 +276,7 @@ def sufficient_set(K: SimplicialComplex, fence_edges: Iterable[Iterable[Hashable
     E = K.face_index_array(1)
     fence_v = set(np.unique(E[rel.fence].ravel()).tolist()) if rel.fence else set()
     if rel.fundamental is None:
-        logger.warning("no relative 2-cycle reaches every fence vertex: keeping all %d robots", len(verts))
+        logger.warning("no relative 2-cycle runs along the fence (%d edges): keeping all %d robots", len(rel.fence), len(verts))
         return set(verts)
     keep = minimal_cycle(K, rel.n2, rel.fundamental, rel.gens[1:], fence_v)
     in_triangle = np.zeros(len(verts), dtype=bool)

@@ -14,6 +14,11 @@ __all__ = ["BEHAVIOURS", "make_behaviour", "Action", "Behaviour"]
 # mission name -> "module:Class"; imported lazily so one mission's bug cannot break another
 BEHAVIOURS: dict[str, str] = {
     "disperse": "swarm_agents.behaviours.disperse:DisperseBehaviour",
+    "coverage": "swarm_agents.behaviours.coverage:CoverageBehaviour",
+    "mapping": "swarm_agents.behaviours.mapping:MappingBehaviour",
+    "exploration": "swarm_agents.behaviours.exploration:ExplorationBehaviour",
+    "exploration-random": "swarm_agents.behaviours.exploration:ExplorationBehaviour",
+    "exploitation": "swarm_agents.behaviours.exploration:ExplorationBehaviour",
 }
 
 

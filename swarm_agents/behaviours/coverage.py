@@ -189,8 +189,11 @@ class CoverageBehaviour(Behaviour):
             return self._finish("arrived")
         if not seen:
             # Lost every reference: drive back along the odometry until one returns.
-            if self.t_task > self.goto_timeout or math.hypot(*self.odo) < 0.02:
+            if self.t_task > self.goto_timeout:
                 return self._finish("stuck")
+            if math.hypot(*self.odo) < 0.02:
+                # Nothing to go back to: wait a little for a (moving) reference to show up.
+                return self._finish("stuck") if self.t_task > 3.0 else (0.0, 0.0)
             back = (-self.odo[0], -self.odo[1])
             n = math.hypot(*back)
             s = min(self.max_speed, 0.5 * n + 0.05)

@@ -81,7 +81,9 @@ class ExplorationBehaviour(Behaviour):
     ``sensing.landmark_delta``: after crossing a → b the robot drives straight into the
     frontier this long, and a touch meanwhile marks an obstacle boundary; a task may override
     it with ``params["obstacle_window"]``), ``line_eps`` (rad, 0.3: touch with |θ_ab − π| below it →
-    obstacle boundary), ``lost_limit`` (s, 10: phase 1 with no shared landmark → stuck),
+    obstacle boundary), ``lost_limit`` (s, 10: phase 1 with no landmark of the target or of an earlier one in view →
+    stuck), ``stall_time`` (s, 15: phase 1 without bearing-error progress → back to the
+    previous target, without skipping ahead for that long),
     ``stop_when_blind`` (false).
     """
 
@@ -97,6 +99,7 @@ class ExplorationBehaviour(Behaviour):
         self.obstacle_window = float(m.get("obstacle_window", 1.5 * delta / self.max_speed))
         self.line_eps = float(m.get("line_eps", 0.3))
         self.lost_limit = float(m.get("lost_limit", 10.0))
+        self.stall_time = float(m.get("stall_time", 15.0))
         self.stop_when_blind = bool(m.get("stop_when_blind", False))
         self.heading = float(rng.uniform(-math.pi, math.pi))
         self._signature: Any = None
@@ -122,6 +125,15 @@ class ExplorationBehaviour(Behaviour):
         self.memory: dict[int, float] = {}
         self.lost_since: float | None = None
         self.result: str | None = None
+        self.no_skip_until = -math.inf
+        self.best_err = math.inf
+        self.t_progress = -math.inf
+
+    def _set_target(self, k: int, t: float) -> None:
+        """Aim at waypoint k; restart the progress monitor."""
+        self.wp_i = k
+        self.best_err = math.inf
+        self.t_progress = t
 
     def on_task(self, task: Task) -> None:
         super().on_task(task)
@@ -216,21 +228,40 @@ class ExplorationBehaviour(Behaviour):
                 return np.zeros(2)
             self.result = "stuck"
             return np.zeros(2)
-        for k in range(len(self.waypoints) - 1, self.wp_i, -1):
+        reach = len(self.waypoints) - 1 if t >= self.no_skip_until else min(self.wp_i + 1, len(self.waypoints) - 1)
+        for k in range(reach, self.wp_i, -1):  # skip ahead (§5.2.4)
             need = min(2, len(self.waypoints[k]))
             if len(vis & self.waypoints[k].keys()) >= need:
-                self.wp_i = k
+                self._set_target(k, t)
                 break
-        target = self.waypoints[self.wp_i]
         follow_time = float(self.params.get("follow_time", 0.0))
         if follow_time > 0 and t - self.t_task > follow_time:
             self.result = "stuck"
             return np.zeros(2)
+        if not vis & self.waypoints[self.wp_i].keys():
+            # lost the target's landmarks: fall back to the latest earlier target still in view
+            back = [k for k in range(self.wp_i - 1, -1, -1) if vis & self.waypoints[k].keys()]
+            if back:
+                self._set_target(back[0], t)
+                self.no_skip_until = t + self.stall_time
+        target = self.waypoints[self.wp_i]
         if not vis & target.keys():
             self.lost_since = t if self.lost_since is None else self.lost_since
             if t - self.lost_since > self.lost_limit:
                 self.result = "stuck"
-            return np.zeros(2)
+                return np.zeros(2)
+            known = [self.memory[k] for k in target if k in self.memory]
+            return _norm(sum((_unit(x) for x in known), np.zeros(2))) if known else np.zeros(2)
+        for k in target:
+            if k in world:
+                self.memory[k] = world[k]
+        err = bearing_error(world, target)
+        if err < self.best_err - 0.02:
+            self.best_err, self.t_progress = err, t
+        elif t - self.t_progress > self.stall_time and self.wp_i > 0:
+            # no progress (blocked by an obstacle?): back to the previous target, no skipping for a while
+            self._set_target(self.wp_i - 1, t)
+            self.no_skip_until = t + self.stall_time
         self.lost_since = None
         last = self.wp_i == len(self.waypoints) - 1
         if last and self.kind == "follow" and bearing_error(world, target) < 0.05 and target.keys() <= vis:

@@ -1,7 +1,7 @@
-"""The generated ACL and credentials, enforced by a real router over real Zenoh sessions.
+"""The generated ACL and credentials, enforced by a real router over real Zenoh connections.
 
 A Python router runs with the run's ``router.json`` (usrpwd dictionary + default-deny ACL,
-optionally mTLS); the test opens the sessions a world and two robots would, and checks
+optionally mTLS); the test opens the connections a world and two robots would, and checks
 what the router lets through: nothing a robot must not send or see arrives anywhere.
 """
 
@@ -48,7 +48,7 @@ def start_router(procs, sec: RunSecrets, port: int) -> str:
     return ep
 
 
-def session(ep: str, sec: RunSecrets, ident: str, **kw: Any) -> Bus:
+def client(ep: str, sec: RunSecrets, ident: str, **kw: Any) -> Bus:
     return Bus(BusConfig(connect=[ep], config_file=str(sec.config_for(ident)), **kw), RUN)
 
 
@@ -82,10 +82,10 @@ def test_robot_cannot_impersonate_or_read_truth(secured):
     sec, ep = secured
     k = Keys(RUN)
     box = Inbox()
-    world = session(ep, sec, "world")
-    r0 = session(ep, sec, "robot-0")
-    r1 = session(ep, sec, "robot-1")
-    coord = session(ep, sec, "coordinator")
+    world = client(ep, sec, "world")
+    r0 = client(ep, sec, "robot-0")
+    r1 = client(ep, sec, "robot-1")
+    coord = client(ep, sec, "coordinator")
     try:
         world.subscribe(k.all_cmd(), Command, box.on("world-cmd"))
         world.subscribe(k.all_obs(), Command, box.on("world-obs"))
@@ -172,7 +172,7 @@ def test_tls_identity_is_bound_to_the_certificate(procs, tmp_path, free_port):
     path = tmp_path / "mixed.json"
     path.write_text(json.dumps(mixed))
     box = Inbox()
-    world = session(ep, sec, "world")
+    world = client(ep, sec, "world")
     try:
         world.subscribe(k.all_cmd(), Command, box.on("cmd"))
         spoof = Bus(BusConfig(connect=[ep], config_file=str(path)), RUN)

@@ -66,7 +66,7 @@ def test_rogue_agent_achieves_nothing_and_the_mission_completes(procs, tmp_path)
                                         landmarks=(), status="moving", task_seq=0, compass=None, info={"forged": 1.0}))
         rogue.put(k.truth("metrics"), Blob(kind="metrics", tick=c.tick, data={"forged": 1.0}))
 
-    def not_own(name, own):  # a session gets its own puts locally, without the router
+    def not_own(name, own):  # a client gets its own puts locally, without the router
         def h(key, msg):
             if not own(msg):
                 count(name)(key, msg)

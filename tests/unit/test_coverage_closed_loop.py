@@ -135,7 +135,7 @@ def run(world, mission, behaviours, max_ticks, kill_at=None, kill=()):
         world.step(cmds)
         for r in out.release:
             world.release(r)
-        if out.done and (kill_at is None or t > kill_at):
+        if out.done and (kill_at is None or t > kill_at + 10):
             return True
     return False
 
@@ -150,10 +150,26 @@ def _setup(n, seed, **world_kw):
     return world, mission, behs
 
 
-@pytest.mark.parametrize("seed", [1])
-def test_quick_room_is_covered_and_the_mission_terminates(seed):
-    world, mission, behs = _setup(25, seed)
-    done = run(world, mission, behs, 6000)
-    assert done
+def test_small_room_is_covered_and_the_mission_terminates():
+    world, mission, behs = _setup(16, 1, W=2.2, H=1.6)
+    assert run(world, mission, behs, 4000)
     assert world.coverage() >= 0.99
-    assert mission.summary()["deployed"] <= 20
+    summary = mission.summary()
+    assert summary["done"] and summary["frontier_sides"] == 0
+    assert summary["deployed"] == sum(world.deployed.values()) < 16
+
+
+def test_a_failed_robot_opens_a_hole_that_is_refilled():
+    world, mission, behs = _setup(20, 2, W=2.2, H=1.6)
+    assert run(world, mission, behs, 4000)
+    bearings = mission._bearings()
+    _, adj = mission._complex(bearings)
+    # A robot that is needed (not redundant, not the source): its loss opens the complex.
+    cands = [r for r in adj if r not in mission.redundant and r != mission.source]
+    victim = max(cands, key=lambda r: (len(adj[r]), r))
+    before = mission.summary()
+    assert run(world, mission, behs, 3000, kill_at=world.tick + 1, kill=[victim])
+    after = mission.summary()
+    assert victim in after["failed"]
+    assert after["cycles"] > before["cycles"]
+    assert after["done"] and world.coverage() >= 0.99

@@ -140,7 +140,9 @@ def test_parse_spec() -> None:
         ("missing.toml", "cannot read map file"),
         ("map.png", "unknown map name"),
         ({"params": {}}, "needs 'name'"),
-        ({"name": "open-rect", "colour": 1}, "unknown key 'colour'"),
+        ({"name": "open-rect", "colour": 1}, "no parameter 'colour'"),
+        ({"file": "x.toml", "colour": 1}, "unknown key 'colour'"),
+        ({"outer": SQUARE, "colour": 1}, "unknown key 'colour'"),
         ({"name": "open-rect", "params": 3}, "'params' must be a table"),
         ("", "must be a catalogue name"),
     ],
@@ -156,6 +158,8 @@ def test_mapping_specs() -> None:
     assert m.bounds[2] == 5.0 and m.spots["source"] == (1.0, 1.0)
     inline = load_map({"outer": SQUARE, "holes": [HOLE], "spots": {"source": [3, 3]}})
     assert inline.n_holes == 1
+    flat = load_map({"name": "pe-ladder", "k": 4, "file": ""})  # parameters next to the name
+    assert flat.n_holes == 3 and flat.name == "pe-ladder:k=4"
 
 
 # ---------------------------------------------------------------- polygon files

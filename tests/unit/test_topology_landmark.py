@@ -159,3 +159,11 @@ def test_bad_observations_raise(bad: object) -> None:
 def test_navigation_graph_rejects_n_l_below_two() -> None:
     with pytest.raises(InvalidInput):
         LandmarkComplex().navigation_graph(n_l=1)
+
+
+def test_numpy_ids_and_bearings_are_accepted() -> None:
+    lc = LandmarkComplex()
+    s = lc.add_observation({np.int64(3): np.float32(0.5), np.int32(4): 4.0}, robot=np.int64(9))
+    assert s == frozenset({3, 4}) and all(type(i) is int for i in s)
+    assert lc.blt[s][4] == pytest.approx(4.0 - 2 * math.pi)  # wrapped to [-pi, pi)
+    assert LandmarkComplex.from_json(lc.to_json()).observers(s) == [9]

@@ -106,7 +106,7 @@ def test_same_seed_same_run_different_seed_different_run() -> None:
 def test_frames_are_stable_within_a_tick_and_encode() -> None:
     w = World(ROOM, robot_ids=[0, 1], seed=9, initial="cluster")
     f1 = w.frames()
-    w._frames = None  # force recomputation: the per-tick noise stream gives the same answer
+    w._frames = w._detections = None  # recompute: the per-tick noise stream gives the same answer
     f2 = w.frames()
     assert f1 == f2
     for fr in f1.values():

@@ -12,6 +12,8 @@ swarm covers W with no hole" of chapter 3 and the completion rate ρ of §5.3.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -21,10 +23,16 @@ from world_server.truth.raster import VisibilityRaster
 __all__ = ["coverage_fraction", "covered_mask", "VisibilityRaster"]
 
 
+@lru_cache(maxsize=4)
+def _cached_raster(world_map: WorldMap, resolution: float) -> VisibilityRaster:
+    return VisibilityRaster(world_map, resolution)
+
+
 def _raster(world_map: WorldMap | VisibilityRaster, resolution: float) -> VisibilityRaster:
+    """The prepared raster of a map (built once per map and resolution, then reused)."""
     if isinstance(world_map, VisibilityRaster):
         return world_map
-    return VisibilityRaster(world_map, resolution)
+    return _cached_raster(world_map, float(resolution))
 
 
 def covered_mask(
@@ -42,7 +50,8 @@ def coverage_fraction(
     Parameters
     ----------
     world_map : WorldMap or VisibilityRaster
-        The environment, or a prepared raster (reuse it when evaluating often).
+        The environment, or a prepared raster. Rasters of the last few maps are cached, so
+        calling this every few ticks with the same map does not rebuild it.
     observers_xy : (N, 2) array
         Positions in metres of the live, deployed robots.
     r_v : float

@@ -1,0 +1,126 @@
+"""CoverageBehaviour primitives on a pure kinematic simulation (bearings from true positions)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from swarm_agents.behaviours.coverage import CoverageBehaviour
+from swarm_msgs import SensorFrame, Task
+
+CFG = {"mission": {}, "sensing": {"r_v": 1.0, "n_touch": 8}, "robots": {"max_speed": 0.3}}
+
+
+def frame(x, heading, refs, r_v=1.0, wall_x=None, rng=None, sigma=0.0, tick=0):
+    nb = []
+    for k, p in refs.items():
+        d = np.asarray(p) - x
+        if np.hypot(*d) <= r_v:
+            b = math.atan2(d[1], d[0]) - heading + (rng.normal(0, sigma) if sigma else 0.0)
+            nb.append((k, math.remainder(b, 2 * math.pi)))
+    touch = [False] * 8
+    if wall_x is not None and x[0] >= wall_x - 0.051:
+        loc = math.remainder(0.0 - heading, 2 * math.pi)
+        touch[int((loc + math.pi) / (math.pi / 4)) % 8] = True
+    return SensorFrame(robot_id=0, tick=tick, time=0.0, neighbours=tuple(nb), touch=tuple(touch))
+
+
+def simulate(beh, x, heading, refs, steps, wall_x=None, sigma=0.0, seed=0):
+    rng = np.random.default_rng(seed)
+    x = np.array(x, float)
+    c, s = math.cos(heading), math.sin(heading)
+    act = None
+    for t in range(steps):
+        act = beh.step(frame(x, heading, refs, wall_x=wall_x, rng=rng, sigma=sigma, tick=t), 0.1)
+        x = x + 0.1 * np.array([c * act.vx - s * act.vy, s * act.vx + c * act.vy])
+        if wall_x is not None:
+            x[0] = min(x[0], wall_x - 0.05)
+        if act.status in ("arrived", "stuck"):
+            break
+    return x, act
+
+
+def desired_at(goal, heading, refs):
+    return tuple((k, math.remainder(math.atan2(p[1] - goal[1], p[0] - goal[0]) - heading, 2 * math.pi))
+                 for k, p in refs.items())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_goto_arrives_at_the_desired_bearings_with_noise(seed):
+    rng = np.random.default_rng(seed)
+    refs = {1: (0.0, 0.0), 2: (0.8, 0.0), 3: (-0.3, 0.5)}
+    goal = (0.4, 0.6)
+    heading = float(rng.uniform(-math.pi, math.pi))
+    beh = CoverageBehaviour(0, CFG, rng)
+    beh.on_task(Task(robot_id=0, seq=1, kind="goto", waypoints=(desired_at(goal, heading, refs),), params={"n": 1.0}))
+    x, act = simulate(beh, goal + rng.uniform(-0.15, 0.15, 2), heading, refs, 600, sigma=math.pi / 72, seed=seed)
+    assert act.status == "arrived" and act.info["task_n"] == 1.0
+    assert np.hypot(*(x - goal)) < 0.06
+
+
+def test_goto_with_odometry_reference_reaches_the_apex():
+    # Only one robot reference (w); the start point is the second one, by odometry.
+    refs = {2: (0.9, 0.0)}
+    start, goal = np.array([0.0, 0.0]), np.array([0.45, 0.78])
+    heading = 0.7
+    des = desired_at(goal, heading, refs)
+    odo_b = math.remainder(math.atan2(*(start - goal)[::-1]) - heading, 2 * math.pi)
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="goto", waypoints=(des,), params={"n": 1.0, "odo_bearing": odo_b}))
+    x, act = simulate(beh, start, heading, refs, 600)
+    assert act.status == "arrived"
+    assert np.hypot(*(x - goal)) < 0.03
+    assert act.info["odo"] == pytest.approx(np.hypot(*(goal - start)), abs=0.03)
+
+
+def test_goto_into_a_wall_slides_and_reports_blocked():
+    refs = {1: (0.0, 0.5), 2: (0.0, -0.5)}
+    goal = (1.2, 0.0)  # behind the wall at x = 0.6
+    heading = -0.4
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="goto", waypoints=(desired_at(goal, heading, refs),), params={"n": 2.0}))
+    x, act = simulate(beh, (0.3, 0.0), heading, refs, 800, wall_x=0.6)
+    assert act.status == "stuck" and act.info["blocked"] == 1.0
+    assert x[0] == pytest.approx(0.55, abs=1e-6)
+    assert act.info["touch_mask"] > 0
+
+
+def test_scale_correction_ends_just_inside_the_visibility_radius():
+    refs = {1: (0.0, 0.0), 2: (0.8, 0.0)}
+    heading = 2.0
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="scale", ids=(1, 2), params={"n": 3.0}))
+    x, act = simulate(beh, (0.4, 0.5), heading, refs, 600)
+    assert act.status == "arrived"
+    d = max(np.hypot(*(x - np.asarray(p))) for p in refs.values())
+    assert 0.93 < d <= 1.0
+
+
+def test_openloop_test_drive_comes_back_and_reports_the_obstacle():
+    heading = 0.3
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="openloop", params={"n": 1.0, "dir": -heading, "dist": 0.5, "test": 1.0}))
+    x, act = simulate(beh, (0.0, 0.0), heading, {}, 400, wall_x=0.3)
+    assert act.status == "arrived" and act.info["blocked"] == 1.0
+    assert np.hypot(*x) < 0.06  # odometry counts the commanded overshoot into the wall
+    beh.on_task(Task(robot_id=0, seq=2, kind="openloop", params={"n": 2.0, "dir": -heading, "dist": 0.5, "test": 1.0}))
+    x, act = simulate(beh, (0.0, 0.0), heading, {}, 400, wall_x=None)
+    assert act.status == "arrived" and act.info["blocked"] == 0.0
+
+
+def test_depot_and_hold():
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    a = beh.step(SensorFrame(robot_id=0, tick=0, time=0.0, deployed=False), 0.1)
+    assert a.status == "depot" and (a.vx, a.vy) == (0.0, 0.0)
+    beh.on_task(Task(robot_id=0, seq=1, kind="hold"))
+    a = beh.step(SensorFrame(robot_id=0, tick=1, time=0.1, neighbours=((5, 0.0),)), 0.1)
+    assert a.status == "idle" and (a.vx, a.vy) == (0.0, 0.0)
+
+
+def test_goto_without_any_reference_in_sight_gives_up():
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="goto", waypoints=(((7, 0.0), (8, 1.0)),), params={"n": 1.0}))
+    x, act = simulate(beh, (0.0, 0.0), 0.0, {7: (5.0, 0.0), 8: (0.0, 5.0)}, 100)
+    assert act.status == "stuck" and np.hypot(*x) == 0.0

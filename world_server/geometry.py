@@ -155,7 +155,7 @@ class WallIndex:
         return cy * self.nx + cx, owner
 
     def candidates(self, p: F, q: F, margin: float = 0.0) -> tuple[I, I]:
-        """(query, piece) pairs whose grid cells meet the bounding box of p→q (+ margin)."""
+        """Distinct (query, piece) pairs whose grid cells meet the bounding box of p→q (+ margin)."""
         if len(p) == 0 or len(self.pieces) == 0:
             e = np.zeros(0, dtype=np.int64)
             return e, e
@@ -175,7 +175,9 @@ class WallIndex:
         counts = self._start[cells + 1] - self._start[cells]
         row, rank = _expand(counts)
         piece_b = self._piece_of[self._start[cells[row]] + rank]
-        return np.concatenate([query_s, big[owner[row]]]), np.concatenate([piece_s, piece_b])
+        # a piece spanning several cells of one long query appears once per cell: dedupe
+        key = np.unique(big[owner[row]] * len(self.pieces) + piece_b)
+        return np.concatenate([query_s, key // len(self.pieces)]), np.concatenate([piece_s, key % len(self.pieces)])
 
     # ---------------------------------------------------------------- queries
     def blocked(self, p: F, q: F, lb_p: F | None = None, lb_q: F | None = None) -> NDArray[np.bool_]:
@@ -229,8 +231,6 @@ class WallIndex:
         qi, pi = self.candidates(pts[todo], pts[todo], margin=radius)
         if len(qi) == 0:
             return qi, np.zeros(0), np.zeros(0)
-        pair = np.unique(qi * len(self.pieces) + pi)
-        qi, pi = pair // len(self.pieces), pair % len(self.pieces)
         qi = todo[qi]
         a, b = self.pieces[pi, :2], self.pieces[pi, 2:]
         x = pts[qi]

@@ -274,11 +274,12 @@ class Physics:
             self._write_forces(h)
             self.space.step(h)
         self._read()
-        moved = self._in_space & ~self._failed & np.any(self._xy != before, axis=1)
-        if moved.any():
-            rows = np.flatnonzero(moved)
-            crossed = self.walls.blocked(before[rows], self._xy[rows])
-            for k in rows[crossed]:
+        # only a robot that moved farther than its clearance can have crossed a wall
+        step_len = np.hypot(self._xy[:, 0] - before[:, 0], self._xy[:, 1] - before[:, 1])
+        risky = np.flatnonzero(self._in_space & (step_len > self.walls.clearance_lb(before)))
+        if len(risky):
+            crossed = self.walls.blocked(before[risky], self._xy[risky])
+            for k in risky[crossed]:
                 r = self._robots[k]
                 logger.warning("physics: robot %d crossed a wall; put back at (%.3f, %.3f)", r.rid, *before[k])
                 self.place(r.rid, (float(before[k, 0]), float(before[k, 1])))

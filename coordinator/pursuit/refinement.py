@@ -5,9 +5,11 @@ For each abstract transition (s, L) →ρ (s′, L′) of the plan, a breadth-fi
 current configuration to a boundary configuration b that has a stored move b → b′ with
 γ(b′) = s′ and exactly this ρ; then the move is taken. Inside s only bijective moves are
 used (the stored non-bijective moves of s with itself are excluded), so the contamination is
-carried along unchanged in labels. Where s has non-trivial monodromy the search runs over
-(configuration, label set) pairs and transports the labels of every move, so it reaches b
-with the label set ``pre`` that the plan applies ρ to.
+carried along unchanged in labels. Where s has non-trivial monodromy the labels on arrival
+depend on the path: the nearest boundary is tried first, then detours through moves known to
+permute the labels (``Abstraction.witnesses``), and as a last resort an exact search over
+(configuration, label set) pairs; either way b is reached with the label set ``pre`` the
+plan applies ρ to.
 
 The result is a sequence of multisets in which consecutive entries differ by one pursuer
 moving along one edge.
@@ -16,6 +18,7 @@ moving along one edge.
 from __future__ import annotations
 
 import logging
+from array import array
 from collections import deque
 from collections.abc import Sequence
 from functools import lru_cache
@@ -41,6 +44,8 @@ class _Refiner:
         self.ab = ab
         self.size = ab.space.size
         self.self_moves: dict[int, set[int]] = {}
+        self.gamma = array("i")
+        self.gamma.frombytes(ab.gamma.astype(np.int32).tobytes())
         graph = ab.graph
 
         @lru_cache(maxsize=1 << 16)
@@ -89,44 +94,100 @@ class _Refiner:
                 out |= 1 << fq[sigma[back[lab]]]
         return out
 
-    def search(self, start: Config, labels: int, s: int, pre: int, goal: dict[int, int]) -> tuple[list[Config], int]:
-        """Shortest path inside s from ``start`` to a boundary configuration with label set ``pre``."""
+    def along(self, path: Sequence[Config], labels: int) -> int:
+        for a, b in zip(path, path[1:]):
+            labels = self.transport(a, b, labels)
+        return labels
+
+    def bfs(self, start: Config, s: int, goal: dict[int, int] | set[int]) -> list[Config] | None:
+        """Shortest path of bijective moves inside s from ``start`` to a rank in ``goal``."""
         ab = self.ab
-        space, gamma, size = ab.space, ab.gamma, self.size
+        rank, gamma, size, graph = ab.space.rank, self.gamma, self.size, ab.graph
         blocked = self.blocked(s)
-        mono = bool(ab.generators.get(s))
-        if not mono and labels != pre:
-            raise RefinementError(f"state {s} has trivial monodromy but labels {labels} != {pre}")
-        r0 = space.rank(start)
-        key0 = (start, labels if mono else 0)
+        r0 = rank(start)
+        if r0 in goal:
+            return [start]
+        parent: dict[Config, Config | None] = {start: None}
+        queue = deque([(start, r0)])
+        while queue:
+            cfg, rk = queue.popleft()
+            base = rk * size
+            for nxt in adjacent(graph, cfg):
+                if nxt in parent:
+                    continue
+                rn = rank(nxt)
+                if gamma[rn] != s or base + rn in blocked:
+                    continue
+                parent[nxt] = cfg
+                if rn in goal:
+                    path = [nxt]
+                    k = cfg
+                    while k is not None:
+                        path.append(k)
+                        k = parent[k]
+                    path.reverse()
+                    return path
+                queue.append((nxt, rn))
+        return None
+
+    def search_labels(self, start: Config, labels: int, s: int, pre: int, goal: dict[int, int]) -> list[Config]:
+        """Exact search over (configuration, label set) pairs inside a state with monodromy."""
+        ab = self.ab
+        space, gamma, size = ab.space, self.gamma, self.size
+        blocked = self.blocked(s)
+        key0 = (start, labels)
         parent: dict[tuple[Config, int], tuple[Config, int] | None] = {key0: None}
         queue = deque([key0])
-        found = None
         while queue:
             key = queue.popleft()
             cfg, lab = key
-            rk = space.rank(cfg) if cfg != start else r0
-            if rk in goal and (not mono or lab == pre):
-                found = key
-                break
+            rk = space.rank(cfg)
+            if rk in goal and lab == pre:
+                path = []
+                k: tuple[Config, int] | None = key
+                while k is not None:
+                    path.append(k[0])
+                    k = parent[k]
+                path.reverse()
+                return path
             for nxt in adjacent(ab.graph, cfg):
                 rn = space.rank(nxt)
-                if int(gamma[rn]) != s or rk * size + rn in blocked:
+                if gamma[rn] != s or rk * size + rn in blocked:
                     continue
-                lab2 = self.transport(cfg, nxt, lab) if mono else 0
-                k2 = (nxt, lab2)
+                k2 = (nxt, self.transport(cfg, nxt, lab))
                 if k2 not in parent:
                     parent[k2] = key
                     queue.append(k2)
-        if found is None:
-            raise RefinementError(f"no boundary configuration reachable inside state {s}")
-        path = []
-        k: tuple[Config, int] | None = found
-        while k is not None:
-            path.append(k[0])
-            k = parent[k]
-        path.reverse()
-        return path, goal[space.rank(found[0])]
+        raise RefinementError(f"no boundary configuration with labels {pre} inside state {s}")
+
+    def search(self, start: Config, labels: int, s: int, pre: int, goal: dict[int, int]) -> tuple[list[Config], int]:
+        """Path inside s from ``start`` to a boundary configuration reached with label set ``pre``."""
+        ab = self.ab
+        mono = bool(ab.generators.get(s))
+        if not mono:
+            if labels != pre:
+                raise RefinementError(f"state {s} has trivial monodromy but labels {labels} != {pre}")
+            path = self.bfs(start, s, goal)
+            if path is None:
+                raise RefinementError(f"no boundary configuration reachable inside state {s}")
+            return path, goal[ab.space.rank(path[-1])]
+        path = self.bfs(start, s, goal)
+        if path is not None and self.along(path, labels) == pre:
+            return path, goal[ab.space.rank(path[-1])]
+        # go round a loop through a move known to permute the labels, then to the boundary
+        for a, a2 in ab.witnesses.get(s, []):
+            for u, w in ((a, a2), (a2, a)):
+                p1 = self.bfs(start, s, {u})
+                if p1 is None:
+                    continue
+                p2 = self.bfs(ab.space.unrank(w), s, goal)
+                if p2 is None:
+                    continue
+                cand = p1 + p2
+                if self.along(cand, labels) == pre:
+                    return cand, goal[ab.space.rank(cand[-1])]
+        path = self.search_labels(start, labels, s, pre, goal)
+        return path, goal[ab.space.rank(path[-1])]
 
 
 def refine(ab: Abstraction, plan: AbstractPlan, start: Sequence[int]) -> list[Config]:

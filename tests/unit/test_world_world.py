@@ -133,3 +133,18 @@ def test_bad_arguments() -> None:
         World(WorldMap("x", ((0, 0), (1, 0), (1, 1)), (), {}), robot_ids=[0])
     with pytest.raises(ValueError, match="initial"):
         World(ROOM, robot_ids=[0], initial="everywhere")
+
+
+@pytest.mark.parametrize("name", sorted(CATALOGUE))
+def test_every_built_in_map_runs(name: str) -> None:
+    """Smoke test, seed 42: a cluster of robots wanders for 30 ticks and never leaves W."""
+    m = CATALOGUE[name][0]()
+    w = World(m, robot_ids=list(range(15)), seed=42, initial="cluster")
+    rng = np.random.default_rng(42)
+    for _ in range(30):
+        frames = w.frames()
+        assert len(frames) == 15
+        w.step({r: tuple(rng.uniform(-0.3, 0.3, 2)) for r in frames})
+    xy = w.state()["xy"]
+    assert m.contains(xy).all()
+    assert any(f.neighbours for f in w.frames().values())

@@ -1,7 +1,8 @@
 """Per-tick cost of the world (physics + sensing) for 100 / 300 / 1000 robots.
 
-Map: ``random-rect:width=40,height=25,d=1.5,o=0.2,seed=1`` (a 40 m × 25 m version of the
-§5.3.2 generator; ~190 rectangular obstacles, 776 wall segments). Robots stand on a jittered
+Maps: 40 m × 25 m versions of the §5.3.2 generator with 20 % occupied, obstacles of average
+diameter 2.5 m (66 obstacles, 268 wall segments) and 1.5 m (193 obstacles, 776 wall segments,
+gaps of 0.2 m: robots are near walls everywhere, the worst case). Robots stand on a jittered
 triangular lattice of spacing 0.8 m around the map centre (each sees about 6–10 others
 within r_v = 1 m, a coverage-like density), with random headings, and get random velocity
 commands every tick. Sensing includes bearing noise and touch, and in the second row of each
@@ -10,7 +11,8 @@ Columns: "physics" is ``World.step`` (commands, pymunk substeps, tunnelling guar
 "geometry" is ``World.detections`` (contacts, k-d-tree pairs, lines of sight, bearings, noise,
 touch, landmarks — all as arrays); "packing" turns them into one ``Reading`` per robot (Python
 lists of (id, bearing)); "phys+sens" is their sum, the per-tick cost of the world; "frames" is
-the extra cost of wrapping readings into ``SensorFrame`` messages for the wire. Figures are
+``World.frames`` from the same detections (``SensorFrame`` messages for the wire; the nodes use
+this instead of "packing"). Figures are
 medians over the timed ticks. The machine is shared, so also look at "cpu" and "best".
 
 Run: ``python benchmarks/world.py [--ticks 100]``.
@@ -31,7 +33,11 @@ from world_server.landmarks import generate_landmarks
 from world_server.sensing import SensingParams
 from world_server.world import World
 
-MAP = "random-rect:width=40,height=25,d=1.5,o=0.2,seed=1"
+MAPS = (
+    "random-rect:width=40,height=25,d=2.5,o=0.2,seed=1",  # 66 obstacles, 268 wall segments
+    "random-rect:width=40,height=25,d=1.5,o=0.2,seed=1",  # 193 obstacles, 776 wall segments
+)
+MAP = MAPS[1]
 
 
 def lattice_positions(world, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -95,23 +101,24 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=100)
     ap.add_argument("--sizes", type=int, nargs="*", default=[100, 300, 1000])
+    ap.add_argument("--maps", nargs="*", default=list(MAPS))
     args = ap.parse_args(argv)
-    world_map = load_map(MAP)
-    landmarks = generate_landmarks(world_map, 1.0 / math.sqrt(3), np.random.default_rng(0))
-    print(f"map {MAP}: {len(world_map.segments())} wall segments, {world_map.n_holes} obstacles, "
-          f"{len(landmarks)} landmarks (dispersion {landmarks.dispersion:.3f} m)")
     print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at start; times in ms, medians over "
           f"{args.ticks} ticks; cpu = process CPU time of physics+sensing; best = fastest tick")
-    head = (f"{'robots':>6} {'landmarks':>9} {'physics':>8} {'geometry':>8} {'packing':>8} {'phys+sens':>9} "
-            f"{'cpu':>6} {'best':>6} {'frames':>7} {'nb/robot':>8} {'lm/robot':>8}")
-    print(head)
-    for n in args.sizes:
-        for lm in (None, landmarks):
-            r = bench(n, args.ticks, world_map, lm)
-            total = r["physics_ms"] + r["geometry_ms"] + r["packing_ms"]
-            print(f"{n:>6} {'yes' if lm is not None else 'no':>9} {r['physics_ms']:>8.2f} {r['geometry_ms']:>8.2f} "
-                  f"{r['packing_ms']:>8.2f} {total:>9.2f} {r['cpu_ms']:>6.2f} {r['best_ms']:>6.2f} "
-                  f"{r['frames_ms']:>7.2f} {r['neighbours']:>8.1f} {r['landmarks']:>8.1f}")
+    for spec in args.maps:
+        world_map = load_map(spec)
+        landmarks = generate_landmarks(world_map, 1.0 / math.sqrt(3), np.random.default_rng(0))
+        print(f"\nmap {spec}: {len(world_map.segments())} wall segments, {world_map.n_holes} obstacles, "
+              f"{len(landmarks)} landmarks (dispersion {landmarks.dispersion:.3f} m)")
+        print(f"{'robots':>6} {'landmarks':>9} {'physics':>8} {'geometry':>8} {'packing':>8} {'phys+sens':>9} "
+              f"{'cpu':>6} {'best':>6} {'frames':>7} {'nb/robot':>8} {'lm/robot':>8}")
+        for n in args.sizes:
+            for lm in (None, landmarks):
+                r = bench(n, args.ticks, world_map, lm)
+                total = r["physics_ms"] + r["geometry_ms"] + r["packing_ms"]
+                print(f"{n:>6} {'yes' if lm is not None else 'no':>9} {r['physics_ms']:>8.2f} "
+                      f"{r['geometry_ms']:>8.2f} {r['packing_ms']:>8.2f} {total:>9.2f} {r['cpu_ms']:>6.2f} "
+                      f"{r['best_ms']:>6.2f} {r['frames_ms']:>7.2f} {r['neighbours']:>8.1f} {r['landmarks']:>8.1f}")
     return 0
 
 

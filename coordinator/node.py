@@ -40,6 +40,9 @@ class CoordinatorNode:
         self.seq: dict[int, int] = {}
         self.last_tick = -1
         self.agent_bad: dict[int, int] = {}
+        self.last_ack: CoordAck | None = None
+        self.announced: dict[int, int] = {}
+        self.sent_tasks: dict[int, dict[int, Any]] = {}
 
     def on_obs(self, key: str, o: Observation) -> None:
         rid = bus_rid(key)
@@ -51,10 +54,25 @@ class CoordinatorNode:
                 return
             self.obs.setdefault(o.tick, {})[rid] = o
             self.agent_bad[rid] = int(o.info.get("bad_samples", 0))
+            lost = [t for s, t in sorted(self.sent_tasks.get(rid, {}).items()) if s > o.task_seq]
+            for s in [s for s in self.sent_tasks.get(rid, {}) if s <= o.task_seq]:
+                del self.sent_tasks[rid][s]
+            announced = self.announced.get(rid, 0)
             self.cv.notify_all()
+        # tasks the agent has not applied although its frame announced them were lost: re-send
+        for t in lost:
+            if t.seq <= announced:
+                self.bus.put(self.bus.keys.task(rid), t)
 
     def on_clock(self, key: str, c: Clock) -> None:
         with self.cv:
+            if c.tick == self.last_tick and self.last_ack is not None:
+                ack = self.last_ack  # the world re-sent the clock: our ack was lost
+            else:
+                ack = None
+            if ack is not None:
+                self.bus.put(self.bus.keys.coord_ack(), ack)
+                return
             if c.tick > self.last_tick and all(c.tick != q.tick for q in self.clocks):
                 self.clocks.append(c)
                 self.cv.notify_all()
@@ -112,15 +130,22 @@ def run_coordinator(bus: Bus, scenario: dict[str, Any], stop: StopFlag) -> int:
             s = node.seq.get(t.robot_id, 0) + 1
             node.seq[t.robot_id] = s
             seqs[t.robot_id] = s
-            bus.put(k.task(t.robot_id), replace(t, seq=s))
+            task = replace(t, seq=s)
+            with node.cv:
+                node.sent_tasks.setdefault(t.robot_id, {})[s] = task
+            bus.put(k.task(t.robot_id), task)
         for name, data in publish.items():
             bus.put(k.coord(name), Blob(kind=name, tick=clock.tick, data=data), reliable=False)
         if finished and not done:
             done = True
             bus.put(k.coord("summary"), Blob(kind="summary", tick=clock.tick, data=_summary(mission, node)))
-        bus.put(k.coord_ack(), CoordAck(tick=clock.tick, seqs=tuple(sorted(seqs.items())),
-                                        release=tuple(release), done=finished, success=success,
-                                        progress=min(1.0, max(0.0, float(progress)))))
+        ack = CoordAck(tick=clock.tick, seqs=tuple(sorted(seqs.items())), release=tuple(release),
+                       done=finished, success=success, progress=min(1.0, max(0.0, float(progress))))
+        with node.cv:
+            node.last_ack = ack
+            for rid, s in seqs.items():  # frames of the next tick announce these
+                node.announced[rid] = s
+        bus.put(k.coord_ack(), ack)
     if not done:
         bus.put(k.coord("summary"), Blob(kind="summary", tick=max(0, node.last_tick), data=_summary(mission, node)))
         time.sleep(0.1)

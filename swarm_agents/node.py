@@ -61,12 +61,17 @@ class AgentNode:
         self.with_coord = bool(config.get("coordinator", True))
         k = bus.keys
         self.k_obs, self.k_cmd = k.obs(rid), k.cmd(rid)
+        self.sent: list[tuple[str, Any]] = []
 
     def on_sense(self, key: str, f: SensorFrame) -> None:
         if f.robot_id != self.rid:
             self.bus.bad.bad(key, "frame for another robot")
             return
         with self.lock:
+            if f.tick == self.last_tick and self.sent:
+                for key, msg in self.sent:  # the world re-sent the frame: our answer was lost
+                    self.bus.put(key, msg)
+                return
             if f.tick <= self.last_tick or (self.pending is not None and f.tick <= self.pending.tick):
                 return
             self.pending, self.pending_since = f, time.monotonic()
@@ -105,15 +110,18 @@ class AgentNode:
         self.pending = None
         self.last_tick = f.tick
         act = self.behaviour.step(f, self.dt)
+        self.sent = []
         if self.with_coord:
             info = dict(act.info)
             info["report"] = 1.0 if act.report else 0.0
             info["bad_samples"] = float(self.bus.bad.total)
-            self.bus.put(self.k_obs, Observation(
+            self.sent.append((self.k_obs, Observation(
                 robot_id=self.rid, tick=f.tick, neighbours=f.neighbours, touch=f.touch,
                 landmarks=f.landmarks, status=act.status, task_seq=self.applied,
-                compass=f.compass, info=info))
-        self.bus.put(self.k_cmd, Command(robot_id=self.rid, tick=f.tick, vx=float(act.vx), vy=float(act.vy)))
+                compass=f.compass, info=info)))
+        self.sent.append((self.k_cmd, Command(robot_id=self.rid, tick=f.tick, vx=float(act.vx), vy=float(act.vy))))
+        for key, msg in self.sent:
+            self.bus.put(key, msg)
 
 
 def register(bus: Bus, wanted: int, stop: StopFlag, timeout: float = 120.0) -> RegisterReply:

@@ -207,17 +207,16 @@ class WorldNode:
                     self.gone.discard(rid)
                 live = tuple(sorted(self.alive))
             frames = self.world.frames()
-            self.bus.put(self.k.clock(), Clock(tick=t, time=self.world.time, dt=dt, live=live, realtime=realtime))
-            for rid in live:
-                f = frames.get(rid)
-                if f is not None:
-                    f = _with_seq(f, self.task_seq.get(rid, 0))
-                    self.bus.put(self.k.sense(rid), f)
+            clock = Clock(tick=t, time=self.world.time, dt=dt, live=live, realtime=realtime)
+            sent = {rid: _with_seq(frames[rid], self.task_seq.get(rid, 0)) for rid in live if rid in frames}
+            self.bus.put(self.k.clock(), clock)
+            for rid, f in sent.items():
+                self.bus.put(self.k.sense(rid), f)
             if realtime:
                 next_wall += dt
                 time.sleep(max(0.0, next_wall - time.monotonic()))
             else:
-                self._wait_tick(timeout)
+                self._wait_tick(timeout, lambda: self._resend(clock, sent))
             with self.cv:
                 cmds = dict(self.cmds)
                 ack = self.ack
@@ -250,18 +249,45 @@ class WorldNode:
         final["coordinator"] = coord["summary"]
         return final
 
-    def _wait_tick(self, timeout: float) -> None:
-        deadline = time.monotonic() + timeout
+    def _wait_tick(self, timeout: float, resend: Any) -> None:
+        """Wait for every command (and the ack); re-publish to the silent every timeout/5.
+
+        Over a lossy link a frame, a command or an ack can be lost; re-sending the clock
+        and the frames makes agents re-send their cached command and observation and the
+        coordinator its cached ack, so a loss costs timeout/5 instead of a whole tick.
+        """
+        start = time.monotonic()
+        deadline = start + timeout
+        period = max(0.05, timeout / 5)
+        next_resend = start + period
         with self.cv:
             while not self.stop:
                 cmds_ok = not self.waiting
                 ack_ok = (not self.expect_coordinator) or self.ack is not None or not self.coord_alive
                 if cmds_ok and ack_ok:
                     return
-                left = deadline - time.monotonic()
-                if left <= 0:
+                now = time.monotonic()
+                if now >= deadline:
                     return
-                self.cv.wait(min(left, 0.5))
+                if now >= next_resend:
+                    next_resend = now + period
+                    self.cv.release()
+                    try:
+                        resend()
+                    finally:
+                        self.cv.acquire()
+                    continue
+                self.cv.wait(min(deadline, next_resend) - now)
+
+    def _resend(self, clock: Clock, sent: dict[int, Any]) -> None:
+        with self.cv:
+            silent = [r for r in self.waiting if r in sent]
+            need_ack = self.expect_coordinator and self.ack is None
+        self.stats["resends"] = self.stats.get("resends", 0) + 1
+        if need_ack or silent:
+            self.bus.put(self.k.clock(), clock)
+        for rid in silent:
+            self.bus.put(self.k.sense(rid), sent[rid])
 
     def final_summary(self) -> dict[str, Any]:
         """Ask the coordinator for its summary (mission figures, malformed-sample counts)."""

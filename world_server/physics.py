@@ -124,11 +124,13 @@ class Physics:
         self._in_space = np.zeros(0, dtype=bool)
         self._failed = np.zeros(0, dtype=bool)
         self._heading = np.zeros(0)
+        self._ids = np.zeros(0, dtype=np.int64)
         self._buf = pb.Buffer()
         self._vbuf = pb.Buffer()
         self._order_ids: NDArray[np.uint64] | None = None
         self._order_rows: NDArray[np.int64] = np.zeros(0, dtype=np.int64)
         self._vel_now = np.zeros((0, 2))
+        self._stale = True  # bodies changed since the last read (placed, parked, failed, added)
 
     # ------------------------------------------------------------------ robots
     def add_robot(self, rid: int, xy: tuple[float, float], heading: float, deployed: bool = True) -> None:
@@ -163,6 +165,7 @@ class Physics:
             r.in_space = True
             self._in_space[self._index[r.rid]] = True
             self._order_ids = None
+            self._stale = True
 
     def park(self, rid: int) -> None:
         """Take robot ``rid`` out of the space (depot): no collisions, not sensed."""
@@ -172,6 +175,7 @@ class Physics:
             r.in_space = False
             self._in_space[self._index[r.rid]] = False
             self._order_ids = None
+            self._stale = True
         self._cmd[self._index[r.rid]] = 0.0
 
     def place(self, rid: int, xy: tuple[float, float]) -> None:
@@ -180,6 +184,7 @@ class Physics:
         r.body.position = (float(xy[0]), float(xy[1]))
         r.body.velocity = (0.0, 0.0)
         self._xy[self._index[r.rid]] = xy
+        self._stale = True
         if r.in_space:
             self.space.reindex_shapes_for_body(r.body)
         else:
@@ -194,6 +199,7 @@ class Physics:
         r.body.body_type = pymunk.Body.KINEMATIC
         self._cmd[self._index[r.rid]] = 0.0
         self._order_ids = None
+        self._stale = True
 
     def set_velocity_local(self, rid: int, vx: float, vy: float) -> None:
         """Command robot ``rid`` with velocity (vx, vy) m/s in its own frame (x forward).
@@ -252,6 +258,7 @@ class Physics:
         ok = rows >= 0
         self._xy[rows[ok]] = pos[ok]
         self._vel_now = rec[:, 2:].copy()
+        self._stale = False
 
     def _write_forces(self, h: float) -> None:
         """Forces m (v_cmd − v) / h in native body order (mass 1; ignored by kinematic bodies)."""
@@ -265,7 +272,8 @@ class Physics:
 
     def step(self) -> None:
         """Advance one tick of ``dt`` seconds with the current commands."""
-        self._read()
+        if self._stale:
+            self._read()
         before = self._xy.copy()
         h = self.dt / self.substeps
         for k in range(self.substeps):
@@ -292,8 +300,9 @@ class Physics:
 
         Robots are in the order they were added; a parked robot's ``xy`` is where it was last.
         """
-        ids = np.array([r.rid for r in self._robots], dtype=np.int64)
-        return ids, self._xy.copy(), self._heading.copy(), self._in_space.copy(), self._failed.copy()
+        if len(self._ids) != len(self._robots):
+            self._ids = np.array([r.rid for r in self._robots], dtype=np.int64)
+        return self._ids.copy(), self._xy.copy(), self._heading.copy(), self._in_space.copy(), self._failed.copy()
 
     def contact_arrays(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         """Contacts as arrays ``(row, angle)``: robot row (add order) and world-frame angle.

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Reading", "Detections"]
+__all__ = ["Reading", "Detections", "group_tuples"]
 
 
 class Reading(NamedTuple):
@@ -72,5 +72,17 @@ def _group(rows: NDArray[np.int64], ids: NDArray[np.int64], bearings: NDArray[np
     """Split directed detections into one list per observer row (in detection order)."""
     order = np.argsort(rows, kind="stable")
     pairs = list(zip(ids[order].tolist(), bearings[order].tolist()))
+    bounds = np.searchsorted(rows[order], np.arange(n + 1)).tolist()
+    return [pairs[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+def group_tuples(
+    rows: NDArray[np.int64], ids: NDArray[np.int64], bearings: NDArray[np.float64], n: int
+) -> list[tuple[tuple[int, float], ...]]:
+    """Like the per-robot lists of :meth:`Detections.readings`, as tuples (for messages)."""
+    if len(rows) == 0:
+        return [()] * n
+    order = np.argsort(rows, kind="stable")
+    pairs = tuple(zip(ids[order].tolist(), bearings[order].tolist()))
     bounds = np.searchsorted(rows[order], np.arange(n + 1)).tolist()
     return [pairs[a:b] for a, b in zip(bounds[:-1], bounds[1:])]

@@ -42,6 +42,7 @@ from swarm_maps.model import WorldMap, base_spot
 from swarm_msgs import BASE_ID, MAX_ROBOTS, SensorFrame
 from world_server.landmarks import Landmarks, generate_landmarks
 from world_server.physics import Physics
+from world_server.readings import group_tuples
 from world_server.sensing import Detections, Reading, SensingParams, Sensor
 
 __all__ = ["World"]
@@ -236,19 +237,24 @@ class World:
         if self._frames is not None:
             return self._frames
         _, _, heading, deployed, failed = self.physics.state()
-        readings = self.readings()
-        t = self.time
+        d = self.detections()
+        n = len(self.robot_ids)
+        neigh = group_tuples(d.neighbour_rows, d.neighbour_ids, d.neighbour_bearings, n)
+        lms = group_tuples(d.landmark_rows, d.landmark_ids, d.landmark_bearings, n)
+        tick, t = self.tick, self.time
         empty = (False,) * self.params.n_touch
+        compass = heading.tolist() if self.params.compass else [None] * n
+        live = (deployed & ~failed).tolist()
+        gone = failed.tolist()
+        touch = d.touch
         out: dict[int, SensorFrame] = {}
         for k, rid in enumerate(self.robot_ids):
-            if failed[k]:
+            if gone[k]:
                 continue
-            compass = float(heading[k]) if self.params.compass else None
-            r = readings.get(rid)
-            if r is None:
-                out[rid] = SensorFrame(rid, self.tick, t, (), empty, (), compass, deployed=False)
+            if live[k]:
+                out[rid] = SensorFrame(rid, tick, t, neigh[k], touch.get(k, empty), lms[k], compass[k], True)
             else:
-                out[rid] = SensorFrame(rid, self.tick, t, tuple(r.neighbours), r.touch, tuple(r.landmarks), compass, True)
+                out[rid] = SensorFrame(rid, tick, t, (), empty, (), compass[k], deployed=False)
         self._frames = out
         return out
 

@@ -13,11 +13,12 @@ Dissertation §5.2 (global compass granted). Every tick:
    asynchronous: a robot is given a new frontier when it finishes its task;
 4. the mission ends when no unexplored frontier is left.
 
-Robots that see no landmark, or reach no frontier, random-walk for ``walk_time`` s.
+Robots that see no landmark, or reach no frontier, random-walk for ``walk_time`` s (with
+``idle = "hold"``, a robot that sees landmarks waits instead).
 
 Mission parameters (``[mission]``): ``beta`` (0.5, β of eq. 5.3), ``time_factor`` (6: the
 phase-2 time limit is ``time_factor · δ / v_max`` s, δ = ``sensing.landmark_delta``),
-``follow_time`` (120 s, per waypoint 10 s more), ``walk_time`` (10 s), ``replan_every``
+``follow_time`` (30 s, per waypoint 4 s more: phase 1 gives up after that), ``walk_time`` (10 s), ``replan_every``
 (20 ticks: the navigation graph is rebuilt at most this often), ``max_failures`` (2
 unreached attempts mark a frontier potential), ``retry_potential`` (0 rounds of re-exploring
 potential boundaries at the end), ``publish_every`` (50 ticks), ``release_every`` (5 ticks).
@@ -153,8 +154,9 @@ class ExplorationMission(LandmarkComplexBuilder):
         p = self.params
         self.beta = float(p.get("beta", 0.5))
         self.time_limit = float(p.get("time_limit", float(p.get("time_factor", 6.0)) * self.delta / self.v_max))
-        self.follow_time = float(p.get("follow_time", 120.0))
+        self.follow_time = float(p.get("follow_time", 30.0))
         self.walk_time = float(p.get("walk_time", 10.0))
+        self.idle_hold = str(p.get("idle", "walk")) == "hold"
         self.max_failures = int(p.get("max_failures", 2))
         self.retry_rounds = int(p.get("retry_potential", 0))
         self.publish_every = int(p.get("publish_every", 50))
@@ -256,13 +258,14 @@ class ExplorationMission(LandmarkComplexBuilder):
                 self.assigned[rid] = pair
                 params = {
                     "job": job, "world_frame": 1.0, "time_limit": self.time_limit,
-                    "follow_time": self.follow_time + 10.0 * len(path),
+                    "follow_time": self.follow_time + 4.0 * len(path),
                 }
                 tasks.append(Task(rid, 1, "explore", waypoints=self._waypoints(path), ids=pair, params=params))
-        for rid in free:
+        for rid in free:  # nothing to do: walk (or wait, when it sees landmarks and idle = "hold")
             if rid not in self.job_of:
                 job = self._new_job(rid, "walk")
-                tasks.append(Task(rid, 1, "walk", params={"job": job, "duration": self.walk_time, "world_frame": 1.0}))
+                speed = 0.0 if self.idle_hold and self.current.get(rid) else 1.0
+                tasks.append(Task(rid, 1, "walk", params={"job": job, "duration": self.walk_time, "speed": speed}))
         return tasks
 
     # ------------------------------------------------------------------ step

@@ -13,7 +13,9 @@ a compass, §5.2 — with ``params["world_frame"] = 1``):
   until the frontier is identified (inside the explored polygon on its side: "cleared"), an
   obstacle is met right after crossing a → b ("obstacle", Fig 5.4a) or the time limit
   ``params["time_limit"]`` (s) runs out ("timeout").
-* ``walk`` — plain random walk for ``params["duration"]`` s (0: forever); the baseline.
+* ``walk`` — plain random walk for ``params["duration"]`` s (0: forever) at
+  ``params["speed"]`` times the top speed (default 1; 0 holds still for the duration); the
+  baseline.
 
 Touching an obstacle slides along it (``controllers.obstacle_slide``). Observations are
 reported only when what they tell the coordinator changes: the landmark set, or which side
@@ -210,7 +212,7 @@ class ExplorationBehaviour(Behaviour):
         for c in self._world_contacts(frame):
             self.heading = reflect_heading(self.heading, c)
         self.heading, d = random_walk_step(self.heading, self.rng, dt, self.turn_sigma)
-        return d
+        return d * float(self.params.get("speed", 1.0))
 
     def _follow(self, world: Mapping[int, float], t: float) -> np.ndarray:
         vis = set(world)

@@ -34,10 +34,10 @@ def test_loss_and_delay_on_agent_links_still_terminate(procs, tmp_path):
     assert res["ok"] is True and res["metrics"]["tick"] == 40
     assert res["metrics"]["failed"] == 0
     rt = res["runtime"]
-    # 10 % of frames and of commands were lost: the world timed out on them and went on
-    assert rt["missed_cmds"] > 0, rt
-    # ... and not on every robot every tick
-    assert rt["missed_cmds"] < 0.6 * 4 * 40, rt
+    # 10 % of frames and of commands were lost: the world re-sent clock and frames to the
+    # silent robots, they re-sent their cached commands, and no tick had to time out
+    assert rt["resends"] > 0, rt
+    assert rt["missed_cmds"] == 0, rt
     print("in-process loss:", rt, res["timing"])
 
 

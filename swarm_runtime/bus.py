@@ -240,7 +240,9 @@ class Bus:
                 pub = self.session.declare_publisher(
                     key,
                     congestion_control=z.CongestionControl.BLOCK if reliable else z.CongestionControl.DROP,
-                    express=reliable,
+                    # express (no batching) costs ~4x CPU per put here; batches flush
+                    # as soon as the transmit queue is idle, so latency stays low
+                    express=False,
                 )
                 if len(self._pubs) < 4096:
                     self._pubs[key] = pub

@@ -123,6 +123,7 @@ class Sensor:
         self._verts = world_map.vertices()
         if landmarks is not None and len(landmarks):
             self._lm_tree = cKDTree(landmarks.xy)
+            self._lm_pool = np.sort(landmarks.ids)
             self._lm_lb = np.maximum(world_map.clearance(landmarks.xy) - 2 * _SHORTEN, 0.0)
             self._is_edge = landmarks.kind == "edge"  # an edge in range has its midpoint in range
 
@@ -270,8 +271,10 @@ class Sensor:
         tgt_id = all_ids[tgt_pt]
         sel = observers[obs_row]
         obs_row, tgt_id, bearing = obs_row[sel], tgt_id[sel], bearing[sel]
-        obs_row, tgt_id, keep = self._faults(obs_row, tgt_id, np.sort(all_ids), rng)
-        n_rows, n_ids, n_b = obs_row[keep], tgt_id[keep], bearing[keep]
+        if p.p_miss > 0 or p.p_confuse > 0:
+            obs_row, tgt_id, keep = self._faults(obs_row, tgt_id, np.sort(all_ids), rng)
+            obs_row, tgt_id, bearing = obs_row[keep], tgt_id[keep], bearing[keep]
+        n_rows, n_ids, n_b = obs_row, tgt_id, bearing
 
         l_rows = l_ids = np.zeros(0, dtype=np.int64)
         l_b = np.zeros(0)
@@ -282,8 +285,11 @@ class Sensor:
             d = self.landmarks.xy[lm] - xy[o]
             noise = rng.normal(0.0, p.sigma, len(lm)) if p.sigma > 0 else 0.0
             lb = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - heading[o] + noise)
-            o, lid, keep = self._faults(o, self.landmarks.ids[lm], np.sort(self.landmarks.ids), rng)
-            l_rows, l_ids, l_b = o[keep], lid[keep], lb[keep]
+            lid = self.landmarks.ids[lm]
+            if p.p_miss > 0 or p.p_confuse > 0:
+                o, lid, keep = self._faults(o, lid, self._lm_pool, rng)
+                o, lid, lb = o[keep], lid[keep], lb[keep]
+            l_rows, l_ids, l_b = o, lid, lb
         return Detections(ids, observers, n_rows, n_ids, n_b, l_rows, l_ids, l_b, self._touch(ids, heading, contacts),
                           heading if p.compass else None)
 

@@ -122,7 +122,8 @@ def run_coordinator(bus: Bus, scenario: dict[str, Any], stop: StopFlag) -> int:
         if done:
             out_tasks, release, finished, success, progress, publish = [], [], True, True, 1.0, {}
         else:
-            out = mission.step(clock.tick, clock.time, {r: o for r, o in obs.items() if r in live})
+            # sorted by robot ID: arrival order must not leak into the mission (determinism)
+            out = mission.step(clock.tick, clock.time, {r: obs[r] for r in sorted(obs) if r in live})
             out_tasks, release, publish = out.tasks, out.release, out.publish
             finished, success, progress = out.done, out.success, out.progress
         seqs: dict[int, int] = {}

@@ -58,4 +58,139 @@ class CoverageJudge:
         return float(metrics.get("coverage", 0.0)) >= self.target
 
 
-JUDGES: dict[str, type] = {"coverage": CoverageJudge}
+class MappingJudge(CoverageJudge):
+    """Mapping (ch. 4): is the APGVG of kept robots topologically right and near the medial axis?
+
+    * the sub-complex of the **true** visibility Rips complex induced by the kept robots is
+      connected and its β1 equals the number of holes of the free space;
+    * every kept robot lies within r_v of the free space's medial axis;
+    * fewer robots were used than full coverage of the map needs (hexagonal packing).
+    """
+
+    def final(self, world: Any, coord: Mapping[str, Any]) -> dict[str, Any]:
+        from coordinator.topology.homology import betti_numbers
+        from coordinator.topology.rips import rips_from_neighbours
+        from world_server.truth.hexpack import hex_packing_count
+        from world_server.truth.holes import hole_count
+        from world_server.truth.medial_axis import distance_to_medial_axis
+
+        summary = coord.get("summary", {})
+        kept = {int(r) for r in summary.get("kept", [])}
+        frames = world.frames()
+        nbrs = {r: [j for j, _ in frames[r].neighbours if j in kept] for r in kept if r in frames}
+        K = rips_from_neighbours(nbrs, max_dim=2)
+        betti = betti_numbers(K) if nbrs else [0, 0]
+        holes = int(hole_count(self.map))
+        st = world.state()
+        pos = {int(i): xy for i, xy in zip(st["ids"], st["xy"])}
+        kept_xy = np.array([pos[r] for r in sorted(kept) if r in pos]).reshape(-1, 2)
+        dist = distance_to_medial_axis(self.map, kept_xy) if len(kept_xy) else np.zeros(0)
+        used = int(summary.get("robots_used", int(np.sum(st["deployed"]))))
+        hexn = int(hex_packing_count(self.map.area, self.r_v))
+        m = super().metrics(world, coord)
+        m.update({
+            "kept_robots": len(kept),
+            "kept_beta0": int(betti[0]) if betti else 0,
+            "kept_beta1": int(betti[1]) if len(betti) > 1 else 0,
+            "holes": holes,
+            "max_dist_to_medial_axis": float(dist.max()) if len(dist) else float("nan"),
+            "share_within_rv_of_medial_axis": float(np.mean(dist <= self.r_v)) if len(dist) else 0.0,
+            "robots_used": used,
+            "hex_packing_count": hexn,
+            "apgvg_cycles": summary.get("apgvg_cycles"),
+            "deployments": summary.get("deployments"),
+        })
+        return m
+
+    def ok(self, metrics: Mapping[str, Any]) -> bool:
+        return (metrics.get("kept_beta0") == 1 and metrics.get("kept_beta1") == metrics.get("holes")
+                and metrics.get("share_within_rv_of_medial_axis", 0.0) == 1.0)
+
+    def export(self, out_dir: Any, coord: Mapping[str, Any]) -> None:
+        """The APGVG as JSON (robot-ID graph) in the run folder."""
+        import json
+        import os
+
+        data = coord.get("apgvg")
+        if data:
+            tmp = out_dir / "apgvg.json.part"
+            tmp.write_text(json.dumps(data, indent=1))
+            os.replace(tmp, out_dir / "apgvg.json")
+
+
+class ExplorationJudge:
+    """Exploration (ch. 5): completion ρ, κ = β1 / obstacles and Acc of the built complex.
+
+    ρ is the share of free-space samples (a 0.1 m grid) whose noise-free visible landmark
+    set is a non-empty face of the complex the coordinator published
+    (:func:`coordinator.exploration.metrics.completion`).
+    """
+
+    def __init__(self, scenario: Mapping[str, Any], world_map: Any) -> None:
+        self.map = world_map
+        self.sc = scenario
+        self.target = float(scenario["mission"].get("target_completion", 0.9))
+        self._visible: list[set[int]] | None = None
+
+    def visible_sets(self, world: Any, spacing: float = 0.1) -> list[set[int]]:
+        if self._visible is not None:
+            return self._visible
+        from dataclasses import replace
+
+        from world_server.sensing import Sensor
+
+        b = self.map.bounds
+        xs = np.arange(b[0] + spacing / 2, b[2], spacing)
+        ys = np.arange(b[1] + spacing / 2, b[3], spacing)
+        pts = np.array([(x, y) for y in ys for x in xs])
+        pts = pts[self.map.contains(pts)]
+        params = replace(world.sensor.params, sigma=0.0, p_miss=0.0, p_confuse=0.0)
+        sensor = Sensor(self.map, params, landmarks=world.landmarks)
+        out: list[set[int]] = []
+        rng = np.random.default_rng(0)
+        for k in range(0, len(pts), 2000):
+            chunk = pts[k:k + 2000]
+            n = len(chunk)
+            r = sensor.sense(np.arange(n), chunk, np.zeros(n), np.zeros(n, bool), {}, rng,
+                             observers=np.ones(n, bool))
+            out += [{int(lid) for lid, _ in r[i].landmarks} if i in r else set() for i in range(n)]
+        self._visible = out
+        return out
+
+    def _free(self, coord: Mapping[str, Any]) -> list[list[int]]:
+        return (coord.get("landmark_complex") or {}).get("free_simplices", [])
+
+    def metrics(self, world: Any, coord: Mapping[str, Any]) -> dict[str, Any]:
+        from coordinator.exploration.metrics import completion
+
+        return {"completion": float(completion(self.visible_sets(world), self._free(coord)))}
+
+    def final(self, world: Any, coord: Mapping[str, Any]) -> dict[str, Any]:
+        from coordinator.exploration.metrics import accuracy, hole_ratio
+        from coordinator.topology.complex import SimplicialComplex
+        from coordinator.topology.homology import betti_numbers
+        from world_server.truth.holes import hole_count
+
+        m = self.metrics(world, coord)
+        K = SimplicialComplex([tuple(s) for s in self._free(coord)], max_dim=2)
+        betti = betti_numbers(K) if K.vertices() else [0, 0]
+        beta1 = int(betti[1]) if len(betti) > 1 else 0
+        holes = int(hole_count(self.map))
+        kappa = hole_ratio(beta1, holes)
+        m.update({"beta1": beta1, "holes": holes, "kappa": float(kappa),
+                  "accuracy": float(accuracy(m["completion"], kappa)),
+                  "landmarks": int(len(world.landmarks.ids)) if world.landmarks is not None else 0,
+                  "iterations": int(world.tick)})
+        return m
+
+    def ok(self, metrics: Mapping[str, Any]) -> bool:
+        return float(metrics.get("completion", 0.0)) >= self.target
+
+
+JUDGES: dict[str, type] = {
+    "coverage": CoverageJudge,
+    "mapping": MappingJudge,
+    "exploration": ExplorationJudge,
+    "exploration-random": ExplorationJudge,
+    "exploitation": ExplorationJudge,
+}

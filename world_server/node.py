@@ -218,7 +218,7 @@ class WorldNode:
             else:
                 self._wait_tick(timeout, lambda: self._resend(clock, sent))
             with self.cv:
-                cmds = dict(self.cmds)
+                cmds = dict(sorted(self.cmds.items()))  # arrival order must not matter
                 ack = self.ack
                 missing = [r for r in self.alive if r not in cmds]
             if not realtime:

@@ -17,7 +17,8 @@ a compass, §5.2 — with ``params["world_frame"] = 1``):
   ``params["speed"]`` times the top speed (default 1; 0 holds still for the duration); the
   baseline.
 
-Touching an obstacle slides along it (``controllers.obstacle_slide``). Observations are
+Touching an obstacle slides along it (``controllers.obstacle_slide``); in phase 1 the robot
+keeps sliding the same way while in contact, so it rounds obstacle corners between homes. Observations are
 reported only when what they tell the coordinator changes: the landmark set, or which side
 of each landmark pair the robot is on while inside its explored polygon (Algorithm 8 needs
 only set changes; frontier clearing needs the sides) — and on status events.
@@ -102,6 +103,9 @@ class ExplorationBehaviour(Behaviour):
         self.line_eps = float(m.get("line_eps", 0.3))
         self.lost_limit = float(m.get("lost_limit", 10.0))
         self.stall_time = float(m.get("stall_time", 15.0))
+        self.slide_memory = float(m.get("slide_memory", 3.0))
+        self.slide_sign = 1.0
+        self.t_contact = -math.inf
         self.stop_when_blind = bool(m.get("stop_when_blind", False))
         self.heading = float(rng.uniform(-math.pi, math.pi))
         self._signature: Any = None
@@ -175,7 +179,9 @@ class ExplorationBehaviour(Behaviour):
         c, s = math.cos(-comp), math.sin(-comp)
         vx, vy = c * v_world[0] - s * v_world[1], s * v_world[0] + c * v_world[1]
         contacts = self._contacts(frame)
-        if contacts:
+        if contacts and self.phase == "follow" and self.result is None and (vx or vy):
+            vx, vy = self._wall_follow(vx, vy, contacts, t)
+        elif contacts:
             vx, vy = slide_velocity((vx, vy), contacts)
         info: dict[str, float] = {"job": self.job, "n_landmarks": float(len(world))}
         if self.result is not None:
@@ -199,6 +205,28 @@ class ExplorationBehaviour(Behaviour):
         srt = sorted(world)
         sides = tuple((world[b] - world[a]) % TWO_PI < math.pi for i, a in enumerate(srt) for b in srt[i + 1 :])
         return (ids, True, sides)
+
+    def _wall_follow(self, vx: float, vy: float, contacts: list[float], t: float) -> tuple[float, float]:
+        """Slide along an obstacle in a remembered direction (local frame), phase 1 only.
+
+        The side is chosen at the first contact from the controller's tangential component and
+        kept while the contact lasts (and ``slide_memory`` s after), so the robot rounds an
+        obstacle corner between two homes instead of stalling where the tangential component
+        of eq. 2.8 changes sign; it flips when the chosen way is blocked too (a concave corner).
+        """
+        speed = math.hypot(vx, vy)
+        n = _norm(sum((_unit(c) for c in contacts), np.zeros(2)))
+        tangent = np.array([-n[1], n[0]])
+        if t - self.t_contact > self.slide_memory:
+            self.slide_sign = 1.0 if tangent @ np.array([vx, vy]) >= 0 else -1.0
+        self.t_contact = t
+        for _ in range(2):
+            v = self.slide_sign * speed * tangent
+            ux, uy = slide_velocity((float(v[0]), float(v[1])), contacts)
+            if math.hypot(ux, uy) > 0.2 * speed:
+                return ux, uy
+            self.slide_sign = -self.slide_sign
+        return slide_velocity((vx, vy), contacts)
 
     def _world_contacts(self, frame: SensorFrame) -> list[float]:
         comp = frame.compass if frame.compass is not None else 0.0

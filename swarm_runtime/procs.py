@@ -116,7 +116,8 @@ class AgentForkServer:
 
     def __init__(self, preload: Sequence[str]) -> None:
         self.ctx = mp.get_context("forkserver")
-        self.ctx.set_forkserver_preload(["swarm_runtime.forkserver_guard", *preload])
+        self.ctx.set_forkserver_preload(["swarm_runtime.forkserver_guard", *preload,
+                                         "swarm_runtime.forkserver_freeze"])
 
     def start(self, name: str, target: str, argv: list[str], log_path: str | None = None) -> Child:
         p = self.ctx.Process(target=_agent_entry, args=(target, argv, log_path), name=name, daemon=False)

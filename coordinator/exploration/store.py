@@ -1,10 +1,10 @@
 """Saving and loading a built landmark complex with its bearing lookup table (BLT).
 
 The saved form is JSON: ``{"format": "landmark-complex", "version": 1, "free_simplices":
-[[ids]...], "blt": [{"ids": [...], "bearings": [...]}...], "landmark_complex": <to_json of
-coordinator.topology.landmark_complex.LandmarkComplex, when it has one>}``. Loading replays
-the BLT entries through Algorithm 8 (``add_observation``), which rebuilds the same complex and
-BLT from the observations alone; exploitation (Fig 5.12) then plans on it.
+[[ids]...], "blt": [{"ids": [...], "bearings": [...]}...]}`` (bearings in radians, world
+frame). Loading replays the BLT rows through Algorithm 8 (``add_observation``), which
+rebuilds the complex (the closure of the free simplices) and its BLT from the observations
+alone; exploitation (Fig 5.12) then plans on it.
 
 :func:`complex_to_dict` / :func:`complex_from_dict` are pure; :func:`save_complex` and
 :func:`load_complex` are the only functions here that touch files.
@@ -39,26 +39,26 @@ def free_simplices(lc: Any) -> list[frozenset]:
     return sorted((frozenset(s) for s in lc.free_simplices()), key=lambda s: (len(s), sorted(s)))
 
 
-def complex_to_dict(lc: Any) -> dict[str, Any]:
-    """JSON-ready dict of a landmark complex: free simplices and BLT (world-frame bearings)."""
+def complex_to_dict(lc: Any, free_only: bool = True) -> dict[str, Any]:
+    """JSON-ready dict of a landmark complex: free simplices and BLT (world-frame bearings).
+
+    With ``free_only`` (default) the BLT keeps the rows of the free simplices only: they span
+    the complex (every simplex is a face of one) and are the nodes of the navigation graph, so
+    exploitation needs nothing else, and the document stays small enough to publish.
+    """
+    blt_all = lc.blt
+    keys = free_simplices(lc) if free_only else sorted(blt_all, key=lambda s: (len(s), sorted(s)))
     blt = []
-    for ids, bear in sorted(lc.blt.items(), key=lambda kv: (len(kv[0]), sorted(kv[0]))):
-        keys = sorted(int(k) for k in bear)
-        blt.append({"ids": keys, "bearings": [float(bear[k]) for k in keys]})
-    d: dict[str, Any] = {
+    for ids in keys:
+        bear = blt_all[ids]
+        row = sorted(int(k) for k in bear)
+        blt.append({"ids": row, "bearings": [round(float(bear[k]), 6) for k in row]})
+    return {
         "format": FORMAT,
         "version": 1,
         "free_simplices": [sorted(int(i) for i in s) for s in free_simplices(lc)],
         "blt": blt,
     }
-    to_json = getattr(lc, "to_json", None)
-    if callable(to_json):
-        try:
-            j = to_json()
-            d["landmark_complex"] = json.loads(j) if isinstance(j, str) else j
-        except (TypeError, ValueError, NotImplementedError):  # pragma: no cover - optional part
-            pass
-    return d
 
 
 def complex_from_dict(d: Mapping[str, Any], factory: Callable[[], Any], source: str = "<dict>") -> Any:

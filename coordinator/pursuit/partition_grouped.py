@@ -135,6 +135,25 @@ def _blocks(comp: int, adj: dict[int, int] | tuple[int, ...]) -> tuple[dict[int,
     return pieces, bridges
 
 
+def _flood_pieces(rest: int, adj: dict[int, int]) -> tuple[int, ...]:
+    """Components of the vertex set ``rest`` under ``adj`` (sorted by lowest vertex)."""
+    out = []
+    while rest:
+        c = rest & -rest
+        frontier = c
+        while frontier:
+            nb = 0
+            while frontier:
+                low = frontier & -frontier
+                nb |= adj[low.bit_length() - 1]
+                frontier ^= low
+            frontier = nb & rest & ~c
+            c |= frontier
+        out.append(c)
+        rest &= ~c
+    return tuple(out)
+
+
 _SWAP: Perm = (1, 0)
 _ID2: Perm = (0, 1)
 _ONE: Perm = (0,)
@@ -157,13 +176,28 @@ class _Component:
 
     __slots__ = ("pieces", "rep", "frame", "nonbij", "holo")
 
-    def __init__(self, comp: int, move_adj: tuple[int, ...], flood_adj: dict[int, int] | tuple[int, ...]) -> None:
+    def __init__(
+        self,
+        comp: int,
+        move_adj: tuple[int, ...],
+        flood_adj: dict[int, int] | tuple[int, ...],
+        trig: dict[int, tuple[tuple[int, int], ...]] | None = None,
+    ) -> None:
         pieces, bridges = _blocks(comp, flood_adj)
         self.pieces = pieces
         self.nonbij: list[tuple[int, int, tuple[tuple[int, int], ...]]] = []
         self.holo: list[tuple[int, int, Perm]] = []
-        if flood_adj is not move_adj and any(move_adj[x] & comp & ~flood_adj[x] for x in pieces):
-            self._general(comp, move_adj, flood_adj, bridges)
+        if trig:
+            # a pursuer on x also removes the blocked edges trig[x] (§6.2.1), all inside C
+            for x, removed in trig.items():
+                adj = {v: flood_adj[v] for v in bits(comp)}
+                for u, v in removed:
+                    adj[u] &= ~(1 << v)
+                    adj[v] &= ~(1 << u)
+                pieces[x] = _flood_pieces(comp & ~(1 << x), adj)
+            self._general(comp, move_adj, flood_adj, bridges, set(trig))
+        elif flood_adj is not move_adj and any(move_adj[x] & comp & ~flood_adj[x] for x in pieces):
+            self._general(comp, move_adj, flood_adj, bridges, set())
         else:
             self._fast(comp, move_adj, bridges)
 
@@ -231,27 +265,35 @@ class _Component:
         self.frame = frame
 
     def _general(
-        self, comp: int, move_adj: tuple[int, ...], flood_adj: dict[int, int] | tuple[int, ...], bridges: set[int]
+        self,
+        comp: int,
+        move_adj: tuple[int, ...],
+        flood_adj: dict[int, int] | tuple[int, ...],
+        bridges: set[int],
+        odd: set[int],
     ) -> None:
         pieces = self.pieces
         big = comp.bit_count() >= 3
-        nbrs: dict[int, list[tuple[int, Perm]]] = {x: [] for x in pieces}
-        for x in pieces:
-            for y in bits(move_adj[x] & comp):
-                if y < x:
-                    continue
-                px, py = pieces[x], pieces[y]
+        nbrs: dict[int, list[tuple[int, Perm, Perm]]] = {x: [] for x in pieces}
+        kinds = (None, _ONE, _ID2, _SWAP)
+        for x, px in pieces.items():
+            higher = move_adj[x] & comp & ~((2 << x) - 1)
+            while higher:
+                lw = higher & -higher
+                higher ^= lw
+                y = lw.bit_length() - 1
+                py = pieces[y]
                 sigma: Perm | None
-                if not (flood_adj[x] >> y) & 1:
+                if x in odd or y in odd or not (flood_adj[x] >> y) & 1:
                     sigma = match_components(px, py)
                 else:
-                    kind = self._kind(x, y, bridges, big)
-                    sigma = None if kind == 0 else (_ONE if kind == 1 else (_ID2 if kind == 2 else _SWAP))
+                    sigma = kinds[self._kind(x, y, bridges, big)]
                 if sigma is None:
                     self.nonbij.append((x, y, transition_relation(px, py)))
                 else:
-                    nbrs[x].append((y, sigma))
-                    nbrs[y].append((x, invert(sigma)))
+                    inv = sigma if len(sigma) < 3 else invert(sigma)
+                    nbrs[x].append((y, sigma, inv))
+                    nbrs[y].append((x, inv, sigma))
         rep: dict[int, int] = {}
         frame: dict[int, Perm] = {}
         for r in pieces:
@@ -263,8 +305,9 @@ class _Component:
             while todo:
                 x = todo.pop()
                 fx = frame[x]
-                for y, sg in nbrs[x]:
-                    fy = compose(fx, invert(sg))  # frame[y] = frame[x] ∘ sg⁻¹
+                for y, sg, inv in nbrs[x]:
+                    # sg: pieces of x -> pieces of y; frame[y] = frame[x] ∘ sg⁻¹
+                    fy = fx if len(inv) < 2 or inv == _ID2 else _compose(fx, inv)
                     if y not in rep:
                         rep[y] = r
                         frame[y] = fy
@@ -273,6 +316,18 @@ class _Component:
                         self.holo.append((x, y, sg))
         self.rep = rep
         self.frame = frame
+
+
+_COMPOSE: dict[tuple[Perm, Perm], Perm] = {}
+
+
+def _compose(a: Perm, b: Perm) -> Perm:
+    got = _COMPOSE.get((a, b))
+    if got is None:
+        got = compose(a, b)
+        if len(_COMPOSE) < 200_000:
+            _COMPOSE[(a, b)] = got
+    return got
 
 
 class _Grouped:
@@ -377,18 +432,24 @@ class _Grouped:
         lows = [m & -m for m in base]
         ci_of = [-1] * n_v
         for ci, m in enumerate(base):
-            for v in bits(m):
-                ci_of[v] = ci
+            while m:
+                lw = m & -m
+                ci_of[lw.bit_length() - 1] = ci
+                m ^= lw
+        # blocked edges a pursuer on x removes besides its own (§6.2.1); "foreign" when such
+        # an edge leaves x's component, which is then evaluated directly
+        trig: dict[int, list[tuple[int, int]]] = {}
         special = 0
         if g.blockers:
             for x in range(n_v):
-                if (occ >> x) & 1:
+                if (occ >> x) & 1 or not self.by_vertex[x]:
                     continue
                 ox = occ | (1 << x)
                 for u, v, m in self.by_vertex[x]:
-                    if m & ~ox == 0 and not (ox >> u) & 1 and not (ox >> v) & 1:
-                        special |= 1 << x
-                        break
+                    if m & ~ox == 0 and not (ox >> u) & 1 and not (ox >> v) & 1 and (flood_adj[u] >> v) & 1:
+                        trig.setdefault(x, []).append((u, v))
+                        if ci_of[u] != ci_of[x] or ci_of[v] != ci_of[x]:
+                            special |= 1 << x
         info: list[_Component | None] = [None] * k0
         kx = [k0] * n_v  # number of components of R + x
         px: list[tuple[int, ...]] = [()] * n_v  # positions of the pieces of C_x - x in its frame
@@ -400,15 +461,20 @@ class _Grouped:
                     frames[x] = f
                     kx[x] = len(f)
                 continue
-            if over:
-                key: object = (comp, tuple(sorted((v, a & comp) for v, a in over.items() if (comp >> v) & 1)))
+            local = {x: tuple(e) for x, e in trig.items() if (comp >> x) & 1} if trig else None
+            if over or local:
+                key: object = (
+                    comp,
+                    tuple(sorted((v, a & comp) for v, a in over.items() if (comp >> v) & 1)),
+                    tuple(sorted(local.items())) if local else (),
+                )
             else:
                 key = comp
             c = self.memo.get(key)
             if c is None:
                 if len(self.memo) >= MEMO_LIMIT:
                     self.memo.clear()
-                c = self.memo[key] = _Component(comp, g.adjacency, flood_adj)
+                c = self.memo[key] = _Component(comp, g.adjacency, flood_adj, local)
             info[ci] = c
             others = lows[:ci] + lows[ci + 1 :]
             km = k0 - 1
@@ -428,8 +494,7 @@ class _Grouped:
             if c is None:
                 continue
             rep, frame = c.rep, c.frame
-            for x in bits(base[ci]):
-                r = rep[x]
+            for x, r in rep.items():
                 if r != x:
                     p1, p2, fr = px[x], px[r], frame[x]
                     if p1 == p2 and fr == tuple(range(len(fr))):

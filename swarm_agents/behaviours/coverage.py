@@ -284,31 +284,22 @@ class CoverageBehaviour(Behaviour):
                 if n < 1e-6:
                     return self._finish("arrived")
                 want = (-mx / n, -my / n)
+                self.dir = math.atan2(want[1], want[0])
                 if self._blocked_towards(want, contacts) or math.hypot(*self.odo) > self.scale_max:
                     return self._finish("arrived")
                 return want[0] * speed, want[1] * speed
+        back = (-math.cos(self.dir) * speed, -math.sin(self.dir) * speed)
         if self.phase == "back":
+            # Reverse the way out until every link has returned.
             if len(seen) == len(self.refs):
                 self.phase = "margin"
                 self.odo = [0.0, 0.0]
+            elif self.t_task > self.goto_timeout:
+                return self._finish("stuck")
             else:
-                # Towards the references still in sight; if none, reverse the last motion.
-                if seen:
-                    mx = sum(math.cos(b) for b in seen)
-                    my = sum(math.sin(b) for b in seen)
-                else:
-                    mx, my = -self.last_v[0], -self.last_v[1]
-                n = math.hypot(mx, my)
-                if n < 1e-9 or self.t_task > self.goto_timeout:
-                    return self._finish("arrived")
-                return mx / n * speed, my / n * speed
+                return back
         if self.phase == "margin":
             if math.hypot(*self.odo) >= self.scale_eps:
                 return self._finish("arrived")
-            mx = sum(math.cos(b) for b in seen)
-            my = sum(math.sin(b) for b in seen)
-            n = math.hypot(mx, my)
-            if n < 1e-9:
-                return self._finish("arrived")
-            return mx / n * speed, my / n * speed
+            return back
         return self._finish("arrived")

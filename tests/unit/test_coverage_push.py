@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from coordinator.coverage.fence import fence_subcomplex
-from coordinator.coverage.planner import plan_push
+from coordinator.coverage.planner import oriented, plan_push
 from coordinator.coverage.push import (
     mover_desired_bearings,
     push_path,
@@ -111,8 +111,14 @@ def test_plan_push_on_a_strip_gives_every_robot_references():
     assert plan is not None
     assert plan.path[0] == 0 and plan.mover == plan.path[-1]
     assert set(plan.goto) == set(plan.path)
-    assert all(len(d) >= 2 for d in plan.goto.values())
+    assert all(len(plan.goto[r]) >= 2 for r in plan.path[:-1])
+    # The frontier robot: its partner, plus its start point tracked by odometry.
     assert plan.partner in plan.goto[plan.mover]
+    assert plan.scale_refs[0] == plan.partner
+    # Seen from the apex, the start point and the partner subtend the triangle's apex angle.
+    _, tv, tw = oriented(plan.side, plan.mover)
+    gap = abs(math.remainder(plan.goto[plan.mover][plan.partner] - plan.odo_bearing, 2 * math.pi))
+    assert gap == pytest.approx(math.pi - abs(tv) - abs(tw), abs=1e-9)
     assert plan.rename[plan.path[0]] == 50
     assert plan.test_dir is None
     # Touch memory next to the frontier robot asks for a test drive first (case iv).

@@ -1,7 +1,8 @@
 """Runtime benchmark: lockstep ticks/s, start-up time and PSS per agent process.
 
 Runs ``swarm run disperse`` with N agent processes over real Zenoh (embedded router,
-no coordinator, no recording) and prints, per N:
+no coordinator, no recording), robots scattered over an open room sized for about four
+robots per m² (about a dozen neighbours each within r_v = 1 m), and prints, per N:
 
 * start-up: launcher start to every agent alive and registered (the world's wait);
 * lockstep ticks per second over the run (one sense frame and one command per robot
@@ -37,7 +38,10 @@ def bench(n: int, ticks: int, out: Path) -> dict[str, float]:
     run_id = f"bench-{n}"
     argv = [sys.executable, "-m", "swarm_runtime", "run", "disperse", "--robots", str(n), "--max-ticks", str(ticks),
             "--no-coordinator", "--no-record", "--quiet", "--out", str(out), "--run-id", run_id,
-            "--set", "mission.k=1000", "--set", "run.startup_timeout=600", "--set", "run.truth_every=100000"]
+            "--set", "mission.k=1000", "--set", "run.startup_timeout=600", "--set", "run.truth_every=100000",
+            # robots scattered over a room sized for ~4 robots per m²: ~12 neighbours each
+            "--set", "robots.initial=\"scatter\"", "--set", "map.name=\"open-rect\"",
+            "--set", f"map.params={{\"width\": {max(4.0, (n / 4) ** 0.5 * 1.2):.2f}, \"height\": {max(3.0, (n / 4) ** 0.5 / 1.2):.2f}}}"]
     t0 = time.monotonic()
     p = subprocess.Popen(argv, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     pids_file = out / run_id / "pids.json"

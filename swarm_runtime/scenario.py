@@ -45,7 +45,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
         "truth_every": 10,
     },
     "map": {"name": "", "file": "", "params": {}},
-    "robots": {"count": 20, "radius": 0.05, "max_speed": 0.3, "initial": "depot"},
+    "robots": {"count": 20, "radius": 0.05, "max_speed": 0.3, "initial": "depot"},  # or cluster, scatter
     "sensing": {
         "r_v": 1.0,
         "sigma": math.pi / 72,
@@ -77,7 +77,7 @@ _TYPES: dict[str, dict[str, tuple[type | tuple[type, ...], Any]]] = {
         "count": (int, (1, 4095)),
         "radius": ((int, float), (1e-3, 10.0)),
         "max_speed": ((int, float), (1e-4, 100.0)),
-        "initial": (str, ("depot", "cluster")),
+        "initial": (str, ("depot", "cluster", "scatter")),
     },
     "sensing": {
         "r_v": ((int, float), (1e-3, 1e3)),

@@ -100,8 +100,8 @@ class World:
             raise ValueError(f"world: robot IDs must be unique and in [0, {MAX_ROBOTS}) (base beacon is {BASE_ID})")
         if source not in world_map.spots:
             raise ValueError(f"world: map {world_map.name!r} has no spot {source!r}; add it to the map's spots")
-        if initial not in ("depot", "cluster"):
-            raise ValueError(f"world: initial={initial!r} must be 'depot' or 'cluster'")
+        if initial not in ("depot", "cluster", "scatter"):
+            raise ValueError(f"world: initial={initial!r} must be 'depot', 'cluster' or 'scatter'")
         self.world_map = world_map
         self.robot_ids = ids
         self._row = {r: k for k, r in enumerate(ids)}
@@ -117,8 +117,9 @@ class World:
         self.landmarks = landmarks
         self.sensor = Sensor(world_map, self.params, landmarks)
         heading = self._rng(_STREAM_HEADING).uniform(-math.pi, math.pi, len(ids))
-        if initial == "cluster":
-            starts = self._cluster(len(ids), self._rng(_STREAM_PLACE))
+        if initial in ("cluster", "scatter"):
+            place = self._cluster if initial == "cluster" else self._scatter
+            starts = place(len(ids), self._rng(_STREAM_PLACE))
             for rid, h, p in zip(ids, heading, starts):
                 self.physics.add_robot(rid, (float(p[0]), float(p[1])), float(h))
         else:
@@ -161,6 +162,24 @@ class World:
                 if misses > 2000:
                     radius, misses = radius + 0.5, 0
                     logger.info("world: cluster of %d robots does not fit; radius now %.1f m", n, radius)
+        return np.asarray(placed).reshape(-1, 2)
+
+    def _scatter(self, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
+        """n non-overlapping free positions uniform over the whole map (benchmarks)."""
+        r = self.physics.radius
+        x0, y0, x1, y1 = self.world_map.bounds
+        placed: list[NDArray[np.float64]] = []
+        tries = 0
+        while len(placed) < n:
+            tries += 1
+            if tries > 1000 * n:
+                raise ValueError(f"world: cannot scatter {n} robots of radius {r} m over map {self.world_map.name!r}")
+            p = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+            if not self.world_map.contains(p[None, :])[0] or self.world_map.clearance(p[None, :])[0] < 1.2 * r:
+                continue
+            if placed and np.min(np.hypot(*(np.asarray(placed) - p).T)) < 2.4 * r:
+                continue
+            placed.append(p)
         return np.asarray(placed).reshape(-1, 2)
 
     # ------------------------------------------------------------------ actions

@@ -19,6 +19,12 @@ lies inside 2-simplices it does not bound and is not a fence simplex. We also as
 k_1 (seen from i) and k_r (seen from j) lie on the other side of ij than k, so the chain
 actually passes beyond the segment.
 
+One addition to the dissertation's test: a side closed by a small convex cycle of robots
+(4 or 5 of them, :func:`closed_by_small_hole`) is covered although no 2-simplex fills it —
+a hole of the Rips complex that is not a hole of the coverage. Without it every slightly
+long lattice diagonal (a missing edge) turns two triangles into a frontier and costs a
+robot; ``max_hole=0`` restores the plain test.
+
 Bearings: ``bearings[a][b]`` = θ^a_b, rad, a's own frame; relative bearings use the
 chapter-3 wrap to [-π, π) (:func:`~swarm_agents.controllers.angles.relative_bearing_pi`).
 """
@@ -40,6 +46,7 @@ __all__ = [
     "covered_sides",
     "compute_exceptions",
     "touches_side",
+    "closed_by_small_hole",
     "fence_subcomplex",
 ]
 
@@ -78,6 +85,7 @@ class Fence:
 
     half_edges: list[HalfEdge] = field(default_factory=list)
     exceptions: set[frozenset[int]] = field(default_factory=set)
+    closed: dict[tuple[int, int, int], tuple[int, ...]] = field(default_factory=dict)
     frontier_edges: set[frozenset[int]] = field(default_factory=set)
     obstacle_edges: set[frozenset[int]] = field(default_factory=set)
 
@@ -183,6 +191,54 @@ def _fan_chain(k: int, i: int, j: int, total: float, nbrs: list[int], adj: Adjac
     return any(u != i and j in adj.get(u, set()) and beyond(u) for u in reach)
 
 
+def closed_by_small_hole(
+    i: int,
+    j: int,
+    sigma: int,
+    adj: Adjacency,
+    bearings: Bearings,
+    max_len: int = 5,
+    exclude: Set[int] = frozenset(),
+) -> tuple[int, ...] | None:
+    """A convex cycle of at most ``max_len`` robots through the side σ of {i, j}, or None.
+
+    The cycle i → j → … → i runs on side σ, and at every vertex v the turn from the next
+    vertex to the previous one has the sign σ (all interior angles < π, read from v's own
+    bearings). Every side is a 1-simplex, so shorter than r_v, and a convex polygon of k ≤ 5
+    such sides lies within r_v of its vertices (r_v / (2 sin(π/k)) ≤ 0.85 r_v for the
+    regular k-gon): the hole is covered although no 2-simplex fills it. Robots in
+    ``exclude`` (touching obstacles) may not be on the cycle, since an obstacle corner could
+    poke into it.
+    """
+    if i in exclude or j in exclude:
+        return None
+
+    def turn_ok(v: int, nxt: int, prev: int) -> bool:
+        bv = bearings.get(v, {})
+        if nxt not in bv or prev not in bv:
+            return False
+        r = relative_bearing_pi(bv[nxt], bv[prev])
+        return r != 0.0 and (r > 0) == (sigma > 0)
+
+    def extend(path: list[int]) -> tuple[int, ...] | None:
+        last = path[-1]
+        for nxt in sorted(adj.get(last, set())):
+            if nxt in path[1:] or nxt in exclude:
+                continue
+            if nxt == i:
+                if len(path) >= 4 and turn_ok(last, i, path[-2]) and turn_ok(i, path[1], last):
+                    return tuple(path)
+                continue
+            if len(path) >= max_len or not turn_ok(last, nxt, path[-2]):
+                continue
+            found = extend(path + [nxt])
+            if found is not None:
+                return found
+        return None
+
+    return extend([i, j])
+
+
 def touches_side(i: int, j: int, sigma: int, bearings: Bearings, touch_dirs: Mapping[int, Iterable[float]]) -> bool:
     """Does robot i feel an obstacle on side σ of the segment i→j (§3.3.1 case i)?"""
     bi = bearings.get(i, {})
@@ -203,6 +259,8 @@ def fence_subcomplex(
     marked: Set[tuple[int, int, int]] = frozenset(),
     touch_rule: str = "both",
     corner_rule: str = "text",
+    max_hole: int = 5,
+    no_hole: Set[int] = frozenset(),
 ) -> Fence:
     """FenceSubcomplex of Algorithm 3: the frontier K and obstacle O 1-simplices.
 
@@ -223,6 +281,11 @@ def fence_subcomplex(
         Case i needs both ends touching on that side ("both", as in the text) or one.
     corner_rule : {"text", "algorithm"}
         Threshold of case ii, see :func:`~.deployment_angle.deployment_angle`.
+    max_hole : int
+        Sides closed by a convex cycle of at most this many robots are covered
+        (:func:`closed_by_small_hole`); below 4 switches this off (the dissertation's test).
+    no_hole : set[int]
+        Robots that may not be on such a cycle (besides the ones touching an obstacle).
 
     Returns
     -------
@@ -233,6 +296,7 @@ def fence_subcomplex(
     Dissertation §3.3.1, Algorithm 3, cases i–iv, Figs 3.5–3.6.
     """
     touch_dirs = touch_dirs or {}
+    touching = {v for v, d in touch_dirs.items() if list(d)} | set(no_hole)
     fence = Fence(exceptions=compute_exceptions(adj, bearings))
     corners: set[frozenset[int]] = set()
     for i in sorted(adj):
@@ -241,6 +305,11 @@ def fence_subcomplex(
                 continue
             uncov = {1, -1} - covered_sides(i, j, adj, bearings)
             for sigma in sorted(uncov, reverse=True):
+                if max_hole >= 4:
+                    hole = closed_by_small_hole(i, j, sigma, adj, bearings, max_hole, touching)
+                    if hole is not None:
+                        fence.closed[side_key(i, j, sigma)] = hole
+                        continue
                 dep = deployment_angle(i, j, sigma, adj, bearings, beta=beta, corner_rule=corner_rule)
                 ti = touches_side(i, j, sigma, bearings, touch_dirs)
                 tj = touches_side(j, i, -sigma, bearings, touch_dirs)

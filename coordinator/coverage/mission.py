@@ -54,7 +54,8 @@ class CoverageMission(Mission):
     is the test drive; 1: a separate short drive first near obstacles), ``test_dist``
     (m, 0.35), ``keep_dist`` (fraction of r_v: a frontier robot blocked before this comes
     back and the side goes to O, 0.5), ``scale`` (1: scale correction after each push),
-    ``redundancy_h2`` (1), ``redundancy_greedy`` (1).
+    ``redundancy_h2`` (1), ``redundancy_greedy`` (1), ``max_hole`` (small convex holes of
+    up to this many robots count as covered, 5; 0 = the dissertation's plain test).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -75,6 +76,7 @@ class CoverageMission(Mission):
         self.test_dist = float(m.get("test_dist", 0.35))
         self.do_scale = bool(m.get("scale", 1))
         self.use_h2 = bool(m.get("redundancy_h2", 1))
+        self.max_hole = int(m.get("max_hole", 5))
         self.use_greedy = bool(m.get("redundancy_greedy", 1))
         r_v = float(sens.get("r_v", 1.0))
         self.keep_dist = float(m.get("keep_dist", 0.5)) * r_v
@@ -265,7 +267,7 @@ class CoverageMission(Mission):
         bearings = self._bearings()
         R, adj = self._complex(bearings)
         fence = fence_subcomplex(adj, bearings, self.touch, beta=self.beta, marked=self.marks,
-                                 touch_rule=self.touch_rule)
+                                 touch_rule=self.touch_rule, max_hole=self.max_hole)
         self.fence = fence
         out.publish["complex"] = {
             "cycle": self.cycles,
@@ -285,6 +287,13 @@ class CoverageMission(Mission):
         self.done = False
         if self.redundancy_every > 0 and self.cycles % self.redundancy_every == 0:
             self._update_redundant(R, adj, bearings, fence)
+        if self.redundant:
+            # Re-check the remembered redundant robots on the current complex: pushes since
+            # they were found may have made some of them necessary.
+            touching = {v for v, d in self.touch.items() if d}
+            self.redundant = greedy_redundant(
+                adj, bearings, fence.frontier_vertices | fence.obstacle_vertices, {self.source} | set(self.waiting),
+                candidates=sorted(self.redundant & set(adj)), max_hole=self.max_hole, no_hole=touching)
         sources = sorted(self.redundant & set(adj) - {self.source})
         new_robot: int | None = None
         if not sources:
@@ -406,7 +415,9 @@ class CoverageMission(Mission):
                 logger.warning("sufficient_set failed (%s): greedy pass only", exc)
         if self.use_greedy:
             sub = {v: set(n) - red for v, n in adj.items() if v not in red}
-            red |= greedy_redundant(sub, bearings, fence.frontier_vertices | fence.obstacle_vertices, protected)
+            touching = {v for v, d in self.touch.items() if d}
+            red |= greedy_redundant(sub, bearings, fence.frontier_vertices | fence.obstacle_vertices, protected,
+                                    max_hole=self.max_hole, no_hole=touching)
         self.redundant = red
 
     def summary(self) -> dict[str, Any]:

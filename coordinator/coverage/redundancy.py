@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from typing import Iterable, Mapping, Set
 
-from .fence import compute_exceptions, covered_sides
+from .fence import closed_by_small_hole, compute_exceptions, covered_sides
 
 __all__ = ["greedy_redundant", "uncovered_sides"]
 
@@ -30,9 +30,14 @@ Adjacency = Mapping[int, Set[int]]
 
 
 def uncovered_sides(
-    adj: Adjacency, bearings: Bearings, edges: Iterable[frozenset[int]]
+    adj: Adjacency,
+    bearings: Bearings,
+    edges: Iterable[frozenset[int]],
+    max_hole: int = 5,
+    no_hole: Set[int] = frozenset(),
 ) -> set[tuple[int, int, int]]:
-    """Side keys (i < j, σ seen from i) of ``edges`` that have no 2-simplex (UnCov ≠ ∅)."""
+    """Side keys (i < j, σ seen from i) of ``edges`` that are open: no 2-simplex on them
+    (UnCov ≠ ∅) and no small convex hole closing them (see :func:`.fence.closed_by_small_hole`)."""
     edges = list(edges)
     ends = {v for e in edges for v in e}
     centres = {k for v in ends if v in adj for k in adj[v]} | (ends & set(adj))
@@ -45,6 +50,8 @@ def uncovered_sides(
         if j not in adj.get(i, set()):
             continue
         for s in {1, -1} - covered_sides(i, j, adj, bearings):
+            if max_hole >= 4 and closed_by_small_hole(i, j, s, adj, bearings, max_hole, no_hole) is not None:
+                continue
             out.add((i, j, s))
     return out
 
@@ -55,6 +62,8 @@ def greedy_redundant(
     fence_vertices: Set[int],
     protected: Set[int] = frozenset(),
     candidates: Iterable[int] | None = None,
+    max_hole: int = 5,
+    no_hole: Set[int] = frozenset(),
 ) -> set[int]:
     """Robots whose removal (one after the other) leaves no new uncovered side.
 
@@ -70,6 +79,8 @@ def greedy_redundant(
         Other robots not to remove (the source robot, robots on the move).
     candidates : Iterable[int], optional
         Robots to try (default: every other vertex), tried densest first.
+    max_hole, no_hole
+        Small-hole closure of the fence test, as in :func:`.fence.fence_subcomplex`.
 
     Returns
     -------
@@ -86,9 +97,9 @@ def greedy_redundant(
         if len(nb) < 3:
             continue
         local = {frozenset((a, b)) for a in nb for b in cur[a] if b != v}
-        before = uncovered_sides(cur, bearings, local)
+        before = uncovered_sides(cur, bearings, local, max_hole, no_hole)
         trial = {u: (n - {v}) for u, n in cur.items() if u != v}
-        after = uncovered_sides(trial, bearings, local)
+        after = uncovered_sides(trial, bearings, local, max_hole, no_hole)
         if not after <= before or not _connected(trial, nb):
             continue
         cur = trial

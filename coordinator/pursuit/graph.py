@@ -23,6 +23,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import networkx as nx
 
@@ -111,6 +112,48 @@ class PursuitGraph:
     def n(self) -> int:
         """Number of vertices |V|."""
         return len(self.adjacency)
+
+    @cached_property
+    def _reduced(self) -> tuple[tuple[int, ...], tuple[Blocker, ...]]:
+        """Evader adjacency with the redundant blocked edges dropped, and the blockers left.
+
+        A blocked edge (u, v) never matters for connectivity when one of its blocker sets
+        consists of common neighbours w whose edges (u, w), (w, v) carry no blocker: while
+        the set is not fully occupied some such w is free and u–w–v joins u and v anyway,
+        and once it is occupied the edge is gone. Such edges are removed from the evader
+        graph for good (pursuers still move along them); the result is exactly the same
+        evader components for every occupied set, with far fewer blockers to evaluate.
+        """
+        clean = {(u, v) for u in range(self.n) for v in bits(self.adjacency[u]) if u < v}
+        for u, v, _ in self.blockers:
+            clean.discard((u, v))
+
+        def free_edge(a: int, b: int) -> bool:
+            return (min(a, b), max(a, b)) in clean
+
+        adj = list(self.adjacency)
+        live = []
+        by_edge: dict[tuple[int, int], list[int]] = {}
+        for u, v, m in self.blockers:
+            by_edge.setdefault((u, v), []).append(m)
+        for (u, v), masks in sorted(by_edge.items()):
+            if any(all(free_edge(u, w) and free_edge(w, v) for w in bits(m)) for m in masks):
+                adj[u] &= ~(1 << v)
+                adj[v] &= ~(1 << u)
+            else:
+                live.extend((u, v, m) for m in masks)
+        out = tuple(adj)
+        return (self.adjacency if out == self.adjacency else out), tuple(live)
+
+    @property
+    def evader_adjacency(self) -> tuple[int, ...]:
+        """Adjacency of the evader graph before occupation (see ``_reduced``)."""
+        return self._reduced[0]
+
+    @property
+    def live_blockers(self) -> tuple[Blocker, ...]:
+        """Blockers that still have to be evaluated per occupied set."""
+        return self._reduced[1]
 
     @property
     def full(self) -> int:

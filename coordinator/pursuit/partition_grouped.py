@@ -135,6 +135,40 @@ def _blocks(comp: int, adj: dict[int, int] | tuple[int, ...]) -> tuple[dict[int,
     return pieces, bridges
 
 
+def _cut_edges(
+    pieces: tuple[int, ...], removed: tuple[tuple[int, int], ...], adj: dict[int, int] | tuple[int, ...]
+) -> tuple[int, ...] | None:
+    """Pieces after also deleting ``removed`` edges, or None if none of them splits a piece."""
+    gone: dict[int, int] = {}
+    for u, v in removed:
+        gone[u] = gone.get(u, 0) | (1 << v)
+        gone[v] = gone.get(v, 0) | (1 << u)
+    dirty = 0
+    for u, v in removed:
+        piece = next((m for m in pieces if (m >> u) & 1), 0)
+        if not (piece >> v) & 1 or piece & dirty:
+            continue
+        # grow u's side inside the piece until v is reached (usually at once)
+        side, frontier, target = 1 << u, 1 << u, 1 << v
+        while frontier and not side & target:
+            nb = 0
+            while frontier:
+                low = frontier & -frontier
+                w = low.bit_length() - 1
+                nb |= adj[w] & ~gone.get(w, 0)
+                frontier ^= low
+            frontier = nb & piece & ~side
+            side |= frontier
+        if not side & target:
+            dirty |= piece
+    if not dirty:
+        return None
+    cut = {w: adj[w] & ~gone.get(w, 0) for w in bits(dirty)}
+    out = [m for m in pieces if not m & dirty] + list(_flood_pieces(dirty, cut))
+    out.sort(key=lambda m: m & -m)
+    return tuple(out)
+
+
 def _flood_pieces(rest: int, adj: dict[int, int]) -> tuple[int, ...]:
     """Components of the vertex set ``rest`` under ``adj`` (sorted by lowest vertex)."""
     out = []
@@ -187,19 +221,18 @@ class _Component:
         self.pieces = pieces
         self.nonbij: list[tuple[int, int, tuple[tuple[int, int], ...]]] = []
         self.holo: list[tuple[int, int, Perm]] = []
+        odd: set[int] = set()
         if trig:
-            # a pursuer on x also removes the blocked edges trig[x] (§6.2.1), all inside C
+            # a pursuer on x also removes the blocked edges trig[x] (§6.2.1), all inside C;
+            # usually u and v stay connected round another common neighbour
             for x, removed in trig.items():
-                adj = {v: flood_adj[v] for v in bits(comp)}
-                for u, v in removed:
-                    adj[u] &= ~(1 << v)
-                    adj[v] &= ~(1 << u)
-                pieces[x] = _flood_pieces(comp & ~(1 << x), adj)
-            self._general(comp, move_adj, flood_adj, bridges, set(trig))
-        elif flood_adj is not move_adj and any(move_adj[x] & comp & ~flood_adj[x] for x in pieces):
-            self._general(comp, move_adj, flood_adj, bridges, set())
-        else:
-            self._fast(comp, move_adj, bridges)
+                new = _cut_edges(pieces[x], removed, flood_adj)
+                if new is not None:
+                    pieces[x] = new
+                    odd.add(x)
+        if not self._fast(comp, move_adj, flood_adj, bridges, odd):
+            self.nonbij.clear()
+            self._general(comp, move_adj, flood_adj, bridges, odd)
 
     def _kind(self, x: int, y: int, bridges: set[int], big: bool) -> int:
         """0: not bijective, 1: bijective keeping one piece, 2: corridor, pieces kept, 3: swapped."""
@@ -211,58 +244,113 @@ class _Component:
             return 3 if (0 if (px[0] >> y) & 1 else 1) == (0 if (py[0] >> x) & 1 else 1) else 2
         return 0
 
-    def _fast(self, comp: int, move_adj: tuple[int, ...], bridges: set[int]) -> None:
-        pieces, nonbij = self.pieces, self.nonbij
+    def _fast(
+        self,
+        comp: int,
+        move_adj: tuple[int, ...],
+        flood_adj: dict[int, int] | tuple[int, ...],
+        bridges: set[int],
+        odd: set[int],
+    ) -> bool:
+        """Classes of one- and two-piece positions; False if a move permutes ≥ 3 pieces.
+
+        Two one-piece positions x, y of a component of ≥ 3 vertices always make a bijective
+        move (C − x and C − y meet), so their classes are the components of the moves among
+        one-piece positions — a bitmask flood, no per-edge work. Only moves touching a cut
+        vertex are examined one by one.
+        """
+        pieces, nonbij, holo = self.pieces, self.nonbij, self.holo
         big = comp.bit_count() >= 3
-        parent: dict[int, int] = {}
-        chain: dict[int, list[tuple[int, bool]]] = {}
-
-        def find(x: int) -> int:
-            r = x
-            while True:
-                p = parent.get(r)
-                if p is None:
-                    break
-                r = p
-            while x != r:
-                nxt = parent[x]
-                parent[x] = r
-                x = nxt
-            return r
-
-        for x in pieces:
-            higher = move_adj[x] & comp & ~((2 << x) - 1)
-            while higher:
-                lw = higher & -higher
-                higher ^= lw
-                y = lw.bit_length() - 1
-                kind = self._kind(x, y, bridges, big)
-                if kind == 0:
-                    nonbij.append((x, y, transition_relation(pieces[x], pieces[y])))
-                    continue
-                if kind >= 2:
-                    chain.setdefault(x, []).append((y, kind == 3))
-                    chain.setdefault(y, []).append((x, kind == 3))
-                rx, ry = find(x), find(y)
-                if rx != ry:
-                    parent[rx] = ry
-        rep = {x: find(x) for x in pieces}
-        frame: dict[int, Perm] = {}
+        plain = flood_adj is move_adj and not odd
+        one = 0
+        multi = []
         for x, px in pieces.items():
-            if len(px) != 2:
-                frame[x] = _ONE if px else ()
-            elif rep[x] == x:
-                frame[x] = _ID2
-                todo = [x]
-                while todo:
-                    v = todo.pop()
-                    fv = frame[v]
-                    for w, swap in chain.get(v, ()):
-                        if w not in frame:
-                            frame[w] = (fv[1], fv[0]) if swap else fv
-                            todo.append(w)
-        self.rep = rep
-        self.frame = frame
+            if len(px) == 1:
+                one |= 1 << x
+            else:
+                multi.append(x)
+        rep: dict[int, int] = {}
+        frame: dict[int, Perm] = {}
+        if big:
+            rest = one
+            while rest:
+                cls = rest & -rest
+                r = cls.bit_length() - 1
+                frontier = cls
+                while frontier:
+                    nb = 0
+                    while frontier:
+                        low = frontier & -frontier
+                        nb |= move_adj[low.bit_length() - 1]
+                        frontier ^= low
+                    frontier = nb & rest & ~cls
+                    cls |= frontier
+                rest &= ~cls
+                while cls:
+                    low = cls & -cls
+                    x = low.bit_length() - 1
+                    rep[x] = r
+                    frame[x] = _ONE
+                    cls ^= low
+        else:
+            for x in bits(one):
+                rep[x] = x
+                frame[x] = _ONE
+                for y in bits(move_adj[x] & one & ~((2 << x) - 1)):
+                    nonbij.append((x, y, transition_relation(pieces[x], pieces[y])))
+        if not multi:
+            self.rep, self.frame = rep, frame
+            return True
+        links: dict[int, list[tuple[int, bool]]] = {}  # bijective moves between corridor positions
+        multi_mask = comp & ~one
+        for x in multi:
+            px = pieces[x]
+            nbrs = move_adj[x] & comp & ~(multi_mask & ((2 << x) - 1))  # each multi pair once
+            while nbrs:
+                lw = nbrs & -nbrs
+                nbrs ^= lw
+                y = lw.bit_length() - 1
+                py = pieces[y]
+                if len(py) != len(px):
+                    nonbij.append((x, y, transition_relation(px, py)) if x < y else (y, x, transition_relation(py, px)))
+                    continue
+                if plain or not (x in odd or y in odd or not (flood_adj[x] >> y) & 1):
+                    if len(px) == 2 and ((1 << x) | lw) in bridges:
+                        # the piece of C−x holding y ↔ the piece of C−y away from x, and back
+                        swap = (0 if px[0] & lw else 1) == (0 if (py[0] >> x) & 1 else 1)
+                    else:
+                        nonbij.append((x, y, transition_relation(px, py)))
+                        continue
+                else:
+                    sigma = match_components(px, py)
+                    if sigma is None:
+                        nonbij.append((x, y, transition_relation(px, py)))
+                        continue
+                    if len(sigma) > 2:
+                        return False
+                    swap = sigma == _SWAP
+                links.setdefault(x, []).append((y, swap))
+                links.setdefault(y, []).append((x, swap))
+        for r in multi:
+            if r in rep:
+                continue
+            rep[r] = r
+            frame[r] = _ID2 if len(pieces[r]) == 2 else tuple(range(len(pieces[r])))
+            todo = [r]
+            while todo:
+                v = todo.pop()
+                fv = frame[v]
+                for w, swap in links.get(v, ()):
+                    fw = (fv[1], fv[0]) if swap else fv
+                    got = frame.get(w)
+                    if got is None:
+                        rep[w] = r
+                        frame[w] = fw
+                        todo.append(w)
+                    elif got != fw and v < w:
+                        holo.append((v, w, _SWAP if swap else _ID2))
+        self.rep, self.frame = rep, frame
+        return True
 
     def _general(
         self,
@@ -340,9 +428,11 @@ class _Grouped:
         self.sig_cache: dict[tuple[object, ...], int] = {}
         self.rel_cache: dict[tuple[object, ...], int] = {}
         self.ident: dict[int, int] = {}
+        self.ident_ids = self.ident
+        self.single = [(i,) for i in range(graph.n + 1)]  # interned one-piece positions
         self.edges = graph.edges()
         self.by_vertex: list[list[tuple[int, int, int]]] = [[] for _ in range(graph.n)]
-        for u, v, m in graph.blockers:
+        for u, v, m in graph.live_blockers:
             for w in bits(m):
                 self.by_vertex[w].append((u, v, m))
 
@@ -420,10 +510,10 @@ class _Grouped:
         for v in rest:
             occ |= 1 << v
         ranks = self.ranks(rest)
-        over = evader_adjacency(g, occ) if g.blockers else {}
-        flood_adj: dict[int, int] | tuple[int, ...] = g.adjacency
+        over = evader_adjacency(g, occ) if g.live_blockers else {}
+        flood_adj: dict[int, int] | tuple[int, ...] = g.evader_adjacency
         if over:
-            fa = list(g.adjacency)
+            fa = list(g.evader_adjacency)
             for v, a in over.items():
                 fa[v] = a
             flood_adj = tuple(fa)
@@ -440,7 +530,7 @@ class _Grouped:
         # an edge leaves x's component, which is then evaluated directly
         trig: dict[int, list[tuple[int, int]]] = {}
         special = 0
-        if g.blockers:
+        if g.live_blockers:
             for x in range(n_v):
                 if (occ >> x) & 1 or not self.by_vertex[x]:
                     continue
@@ -454,6 +544,7 @@ class _Grouped:
         kx = [k0] * n_v  # number of components of R + x
         px: list[tuple[int, ...]] = [()] * n_v  # positions of the pieces of C_x - x in its frame
         frames: dict[int, tuple[int, ...]] = {}
+        single = self.single
         for ci, comp in enumerate(base):
             if comp & special:
                 for x in bits(comp):
@@ -478,10 +569,14 @@ class _Grouped:
             info[ci] = c
             others = lows[:ci] + lows[ci + 1 :]
             km = k0 - 1
+            where: dict[int, int] = {}
             for x, pl in c.pieces.items():
                 if len(pl) == 1:
-                    m = pl[0]
-                    px[x] = (bisect_left(others, m & -m),)
+                    m = pl[0] & -pl[0]
+                    p = where.get(m)
+                    if p is None:
+                        p = where[m] = bisect_left(others, m)
+                    px[x] = single[p]
                     kx[x] = k0
                 else:
                     px[x] = tuple(bisect_left(others, m & -m) + i for i, m in enumerate(pl))
@@ -489,19 +584,26 @@ class _Grouped:
         nc = sink.ncomp
         for x in range(n_v):
             nc[ranks[x]] = kx[x]
+        bp, bq, bs = sink.bp.append, sink.bq.append, sink.bs.append
+        ident = self.ident_ids
         # moves inside memoised components
         for ci, c in enumerate(info):
             if c is None:
                 continue
-            rep, frame = c.rep, c.frame
-            for x, r in rep.items():
+            frame = c.frame
+            for x, r in c.rep.items():
                 if r != x:
                     p1, p2, fr = px[x], px[r], frame[x]
-                    if p1 == p2 and fr == tuple(range(len(fr))):
-                        sid = self.identity(kx[x])
+                    if p1 is p2 and (fr is _ONE or fr == _ID2):
+                        k = kx[x]
+                        sid = ident.get(k)
+                        if sid is None:
+                            sid = ident[k] = self.sink.pid(tuple(range(k)))
                     else:
                         sid = self.sigma(kx[x], p1, p2, fr)
-                    self.emit(ranks[x], ranks[r], sid)
+                    bp(ranks[x])
+                    bq(ranks[r])
+                    bs(sid)
             for x, y, rel in c.nonbij:
                 self.emit_nb(ranks[x], ranks[y], self.relation(kx[x], kx[y], px[x], px[y], rel))
             for x, y, sg in c.holo:

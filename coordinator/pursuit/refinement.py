@@ -94,13 +94,35 @@ class _Refiner:
                 out |= 1 << fq[sigma[back[lab]]]
         return out
 
-    def along(self, path: Sequence[Config], labels: int) -> int:
-        for a, b in zip(path, path[1:]):
-            labels = self.transport(a, b, labels)
+    def along(self, path: Sequence[Config], labels: int) -> int | None:
+        """Labels after following ``path`` (None if a step is not a bijective move)."""
+        try:
+            for a, b in zip(path, path[1:]):
+                labels = self.transport(a, b, labels)
+        except RefinementError:
+            return None
         return labels
 
-    def bfs(self, start: Config, s: int, goal: dict[int, int] | set[int]) -> list[Config] | None:
-        """Shortest path of bijective moves inside s from ``start`` to a rank in ``goal``."""
+    def witness_path(self, s: int, pa: int, pb: int) -> list[Config] | None:
+        """Moves realising a reported bijective move pa → pb (one pursuer, the others fixed)."""
+        a, b = self.ab.space.unrank(pa), self.ab.space.unrank(pb)
+        rest = list(a)
+        for v in b:
+            if v in rest:
+                rest.remove(v)
+        if len(rest) != 1:
+            return None
+        keep = list(a)
+        keep.remove(rest[0])
+        return self.bfs(a, s, {pb}, keep=tuple(keep))
+
+    def bfs(
+        self, start: Config, s: int, goal: dict[int, int] | set[int], keep: tuple[int, ...] | None = None
+    ) -> list[Config] | None:
+        """Shortest path of bijective moves inside s from ``start`` to a rank in ``goal``.
+
+        With ``keep`` only the pursuer not in the multiset ``keep`` moves.
+        """
         ab = self.ab
         rank, gamma, size, graph = ab.space.rank, self.gamma, self.size, ab.graph
         blocked = self.blocked(s)
@@ -114,6 +136,8 @@ class _Refiner:
             base = rk * size
             for nxt in adjacent(graph, cfg):
                 if nxt in parent:
+                    continue
+                if keep is not None and not _contains(nxt, keep):
                     continue
                 rn = rank(nxt)
                 if gamma[rn] != s or base + rn in blocked:
@@ -178,16 +202,26 @@ class _Refiner:
         for a, a2 in ab.witnesses.get(s, []):
             for u, w in ((a, a2), (a2, a)):
                 p1 = self.bfs(start, s, {u})
-                if p1 is None:
+                mid = self.witness_path(s, u, w)
+                if p1 is None or mid is None:
                     continue
-                p2 = self.bfs(ab.space.unrank(w), s, goal)
+                p2 = self.bfs(mid[-1], s, goal)
                 if p2 is None:
                     continue
-                cand = p1 + p2
+                cand = p1 + mid[1:] + p2[1:]
                 if self.along(cand, labels) == pre:
                     return cand, goal[ab.space.rank(cand[-1])]
         path = self.search_labels(start, labels, s, pre, goal)
         return path, goal[ab.space.rank(path[-1])]
+
+
+def _contains(cfg: Config, sub: tuple[int, ...]) -> bool:
+    """Whether the sorted multiset ``sub`` is contained in the sorted multiset ``cfg``."""
+    i = 0
+    for v in cfg:
+        if i < len(sub) and v == sub[i]:
+            i += 1
+    return i == len(sub)
 
 
 def refine(ab: Abstraction, plan: AbstractPlan, start: Sequence[int]) -> list[Config]:

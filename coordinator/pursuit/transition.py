@@ -43,13 +43,14 @@ def evader_adjacency(graph: PursuitGraph, occupied: int) -> dict[int, int]:
     """Adjacency overrides for the §6.2.1 edges removed when ``occupied`` is occupied.
 
     Returns ``{vertex: adjacency mask}`` for the endpoints of removed extra edges only; every
-    other vertex keeps ``graph.adjacency``. Occupied vertices are handled by the caller.
+    other vertex keeps ``graph.evader_adjacency``. Occupied vertices are handled by the caller.
     """
     over: dict[int, int] = {}
-    for u, v, m in graph.blockers:
+    adj = graph.evader_adjacency
+    for u, v, m in graph.live_blockers:
         if m & ~occupied == 0 and not (occupied >> u) & 1 and not (occupied >> v) & 1:
-            over[u] = over.get(u, graph.adjacency[u]) & ~(1 << v)
-            over[v] = over.get(v, graph.adjacency[v]) & ~(1 << u)
+            over[u] = over.get(u, adj[u]) & ~(1 << v)
+            over[v] = over.get(v, adj[v]) & ~(1 << u)
     return over
 
 
@@ -71,10 +72,11 @@ def evader_components(graph: PursuitGraph, occupied: int) -> tuple[int, ...]:
     Notes
     -----
     O(|V| + |E|) big-int operations. Blockers are applied only when all their vertices are
-    occupied and both endpoints are free.
+    occupied and both endpoints are free; blocked edges that never matter are dropped once
+    (``PursuitGraph.evader_adjacency``).
     """
-    adj = graph.adjacency
-    over = evader_adjacency(graph, occupied) if graph.blockers else None
+    adj = graph.evader_adjacency
+    over = evader_adjacency(graph, occupied) if graph.live_blockers else None
     rest = graph.full & ~occupied
     comps = []
     while rest:

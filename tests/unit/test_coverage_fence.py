@@ -157,3 +157,25 @@ def test_fence_does_not_depend_on_unknown_headings(seed):
     assert f0.fence_edges == f1.fence_edges
     assert f0.frontier_edges == f1.frontier_edges
     assert f0.exceptions == f1.exceptions
+
+
+def test_small_convex_hole_is_closed_but_a_large_one_is_not():
+    # A unit-ish square: the diagonals (1.27) are out of range, the 4-cycle covers it.
+    sq = {1: (0.0, 0.0), 2: (0.9, 0.0), 3: (0.9, 0.9), 4: (0.0, 0.9)}
+    b, adj = sense(sq, headings={1: 0.5, 2: -1.0, 3: 2.0, 4: 3.0})
+    f = fence_subcomplex(adj, b, max_hole=5)
+    # only the outer sides remain (each edge has one open side, the outside)
+    assert len(f.half_edges) == 4 and len(f.closed) == 4
+    f0 = fence_subcomplex(adj, b, max_hole=0)
+    assert len(f0.half_edges) == 8 and not f0.closed
+    # Touching robots may not close a hole (an obstacle corner may poke in).
+    ft = fence_subcomplex(adj, b, {3: [0.0]}, max_hole=5)
+    assert len(ft.half_edges) == 8
+    # A hexagon of side 0.9 (circumradius 0.9, centre farther than 0.85 r_v) stays open.
+    hexa = {k: (0.9 * math.cos(k * math.pi / 3), 0.9 * math.sin(k * math.pi / 3)) for k in range(6)}
+    b, adj = sense(hexa)
+    assert len(fence_subcomplex(adj, b, max_hole=5).half_edges) == 12
+    # A concave 4-cycle is not closed: the turn test fails at the reflex vertex.
+    dart = {1: (0.0, 0.0), 2: (0.8, 0.5), 3: (0.0, 0.25), 4: (-0.8, 0.5)}
+    b, adj = sense(dart, blocked={frozenset((1, 3)), frozenset((2, 4))})
+    assert not fence_subcomplex(adj, b, max_hole=5).closed

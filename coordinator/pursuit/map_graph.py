@@ -8,7 +8,9 @@ disc footprint clipped by walls), built by casting ``rays`` rays from p.
    set aside. While some free test point (a grid of spacing ``resolution``) is seen by no
    sample, the uncovered point u takes a new sample: the point of free space closest to the
    set-aside lattice point nearest u, if it sees u, else u itself (§6.1.1: "choose the point
-   in W closest to the nearest samples from the discarded points").
+   in W closest to the nearest samples from the discarded points"). Redundant samples are
+   then dropped and the best of several lattice placements kept (fewest points: the text
+   asks for a small representative set).
 2. **Čech-complex graph.** Candidate edges are the 1-simplices of the Čech complex of the
    discs (``coordinator.topology.cech``); an edge is kept when the footprints O(u) ∩ O(v)
    share area (walls can separate overlapping discs).
@@ -36,6 +38,7 @@ from typing import Any
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon
+from shapely.ops import nearest_points
 
 from .errors import PursuitInputError
 from .graph import PursuitGraph
@@ -132,7 +135,10 @@ def footprint(p: tuple[float, float], radius: float, walls: np.ndarray, rays: in
     return poly
 
 
-def _lattice(bounds: tuple[float, float, float, float], side: float, offset: tuple[float, float]) -> np.ndarray:
+def _lattice(bounds: tuple[float, float, float, float], side: float, offset: tuple[float, float], turn: bool) -> np.ndarray:
+    if turn:  # rows along y instead of x
+        b = (bounds[1], bounds[0], bounds[3], bounds[2])
+        return _lattice(b, side, offset, False)[:, ::-1].copy()
     dy = side * math.sqrt(3) / 2
     xmin, ymin, xmax, ymax = bounds
     xmin, ymin = xmin - side + offset[0] * side, ymin - dy + offset[1] * dy
@@ -157,9 +163,9 @@ def _grid(poly: Polygon, step: float) -> np.ndarray:
 
 
 def _sample(
-    poly: Polygon, radius: float, walls: np.ndarray, rays: int, res: float, offset: tuple[float, float]
+    poly: Polygon, radius: float, walls: np.ndarray, rays: int, res: float, offset: tuple[float, float], turn: bool
 ) -> tuple[list[tuple[float, float]], int, int]:
-    lat = _lattice(poly.bounds, radius * math.sqrt(3) * 0.999, offset)
+    lat = _lattice(poly.bounds, radius * math.sqrt(3) * 0.999, offset, turn)
     inside = shapely.contains_xy(poly, lat[:, 0], lat[:, 1])
     kept = [tuple(map(float, q)) for q in lat[inside]]
     discarded = lat[~inside]
@@ -167,9 +173,11 @@ def _sample(
     if len(tests) == 0:
         tests = np.asarray([poly.representative_point().coords[0]])
     covered = np.zeros(len(tests), dtype=bool)
+    cols = []
     for q in kept:
         fp = footprint(q, radius, walls, rays).buffer(1e-9)
-        covered |= shapely.contains_xy(fp, tests[:, 0], tests[:, 1])
+        cols.append(shapely.contains_xy(fp, tests[:, 0], tests[:, 1]))
+        covered |= cols[-1]
     inner = poly.buffer(-0.05 * radius)
     shapely.prepare(poly)
     added = 0
@@ -178,7 +186,7 @@ def _sample(
         cand = tuple(map(float, u))
         if len(discarded) and not inner.is_empty:
             d = discarded[int(np.argmin(np.hypot(discarded[:, 0] - u[0], discarded[:, 1] - u[1])))]
-            near = shapely.ops.nearest_points(inner, Point(d))[0]
+            near = nearest_points(inner, Point(d))[0]
             c = (float(near.x), float(near.y))
             if footprint(c, radius, walls, rays).buffer(1e-9).contains(Point(u)):
                 cand = c
@@ -186,9 +194,20 @@ def _sample(
         hit = shapely.contains_xy(fp, tests[:, 0], tests[:, 1])
         hit[int(np.flatnonzero(~covered)[0])] = True  # u sees itself
         covered |= hit
+        cols.append(hit)
         kept.append(cand)
         added += 1
-    return kept, int(inside.sum()), added
+    # drop samples whose every test point another sample also sees, least useful first
+    cov = np.stack(cols, axis=1)
+    count = cov.sum(axis=1)
+    keep = np.ones(len(kept), dtype=bool)
+    for s in np.argsort(cov.sum(axis=0), kind="stable"):
+        if np.all(count[cov[:, s]] >= 2):
+            keep[s] = False
+            count -= cov[:, s]
+    n_lat = int(inside.sum())
+    pts = [q for q, k in zip(kept, keep) if k]
+    return pts, int(keep[:n_lat].sum()), int(keep[n_lat:].sum())
 
 
 def _sees(poly_cov: Polygon, a: np.ndarray, b: np.ndarray) -> bool:
@@ -258,8 +277,10 @@ def graph_from_map(
     rays : int
         Rays per footprint polygon.
     offsets : tuple of (fx, fy)
-        Lattice shifts to try, as fractions of the lattice spacing; the one giving the fewest
-        representative points is kept (a cheap stand-in for the set-cover minimum of §6.1.1).
+        Lattice shifts to try (each with rows along x and along y), as fractions of the
+        lattice spacing; the one giving the fewest representative points is kept, after
+        dropping samples that see nothing no other sample sees (a cheap stand-in for the
+        set-cover minimum of §6.1.1).
 
     Returns
     -------
@@ -276,10 +297,11 @@ def graph_from_map(
     walls = _walls(poly)
     res = resolution or radius / 4
     best: tuple[list[tuple[float, float]], int, int] | None = None
-    for off in offsets or ((0.0, 0.0),):
-        got = _sample(poly, radius, walls, rays, res, off)
-        if best is None or len(got[0]) < len(best[0]):
-            best = got
+    for turn in (False, True):
+        for off in offsets or ((0.0, 0.0),):
+            got = _sample(poly, radius, walls, rays, res, off, turn)
+            if best is None or len(got[0]) < len(best[0]):
+                best = got
     assert best is not None
     pts, kept, added = best
     fps = [footprint(q, radius, walls, rays) for q in pts]

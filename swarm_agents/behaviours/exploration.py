@@ -191,7 +191,7 @@ class ExplorationBehaviour(Behaviour):
         self._signature, self._last_status = sig, status
         return Action(vx=float(vx), vy=float(vy), status=status, info=info, report=report)
 
-    # ------------------------------------------------------------------ helpers
+    # ------------------------------------------------------------------ internals
     @staticmethod
     def _contacts(frame: SensorFrame) -> list[float]:
         robots = [b for j, b in frame.neighbours if j != BASE_ID]

@@ -34,7 +34,7 @@ def test_biased_walk_drifts_along_the_bias() -> None:
     for _ in range(2000):
         h, d = random_walk_step(h, rng, 0.1, turn_sigma=2.0, bias=np.array([0.0, 1.0]), bias_weight=0.8)
         x += 0.03 * d
-    assert x[1] > 20 * abs(x[0]) / 10 and x[1] > 20.0
+    assert x[1] > 20.0 and x[1] > 2 * abs(x[0])
 
 
 def test_reflect_heading() -> None:

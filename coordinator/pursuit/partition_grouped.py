@@ -29,10 +29,11 @@ import logging
 from bisect import bisect_left
 from itertools import combinations_with_replacement
 
-from .abstraction import Abstraction, MoveSink, build_abstraction, compose, invert
+from .abstraction import Abstraction, MoveSink, build_abstraction
 from .configuration import ConfigurationSpace
 from .errors import PursuitInputError
 from .graph import PursuitGraph, bits
+from .local_moves import ID2, ONE, LocalMoves
 from .transition import evader_adjacency, evader_components, match_components, transition_relation
 
 __all__ = ["partition_grouped"]
@@ -44,387 +45,13 @@ Perm = tuple[int, ...]
 MEMO_LIMIT = 50_000  # memoised components kept at once (small ones recur across rests)
 
 
-def _blocks(comp: int, adj: dict[int, int] | tuple[int, ...]) -> tuple[dict[int, tuple[int, ...]], set[int]]:
-    """Pieces of C − x for every x ∈ C and the bridges of C, from one DFS (Tarjan).
-
-    A DFS child c of x with low(c) ≥ disc(x) hangs off x alone, so its subtree is a piece of
-    C − x; what remains of C − x (if anything) is the piece holding x's DFS parent. The
-    number of pieces of C − x is the number of blocks (biconnected components) holding x; a
-    tree edge (x, c) with low(c) > disc(x) is a bridge. O(|C| + |E(C)|).
-
-    Returns
-    -------
-    pieces : dict
-        x → pieces of C − x (bitmasks sorted by lowest vertex).
-    bridges : set of int
-        Bridges (u, v) of C encoded as ``(1 << u) | (1 << v)``.
-    """
-    size = comp.bit_length()
-    root = (comp & -comp).bit_length() - 1
-    disc = [-1] * size
-    low = [0] * size
-    sub = [0] * size
-    sep: list[list[int] | None] = [None] * size
-    disc[root] = 0
-    sub[root] = 1 << root
-    bridges: set[int] = set()
-    stack_v = [root]
-    stack_t = [adj[root] & comp]
-    order = [root]
-    t = 1
-    while stack_v:
-        todo = stack_t[-1]
-        v = stack_v[-1]
-        if todo:
-            lw = todo & -todo
-            stack_t[-1] = todo ^ lw
-            w = lw.bit_length() - 1
-            d = disc[w]
-            if d >= 0:
-                if d < low[v]:
-                    low[v] = d
-            else:
-                disc[w] = low[w] = t
-                t += 1
-                sub[w] = lw
-                stack_v.append(w)
-                stack_t.append(adj[w] & comp & ~(1 << v))
-                order.append(w)
-        else:
-            stack_v.pop()
-            stack_t.pop()
-            if stack_v:
-                u = stack_v[-1]
-                sub[u] |= sub[v]
-                lv = low[v]
-                if lv < low[u]:
-                    low[u] = lv
-                du = disc[u]
-                if lv >= du:
-                    kids = sep[u]
-                    if kids is None:
-                        sep[u] = [v]
-                    else:
-                        kids.append(v)
-                    if lv > du:
-                        bridges.add((1 << u) | (1 << v))
-    pieces: dict[int, tuple[int, ...]] = {}
-    for x in order:
-        rest = comp & ~(1 << x)
-        kids = sep[x]
-        if kids is None:
-            pieces[x] = (rest,) if rest else ()
-            continue
-        if len(kids) == 1:
-            m = sub[kids[0]]
-            rest &= ~m
-            if not rest:
-                pieces[x] = (m,)
-            elif (m & -m) < (rest & -rest):
-                pieces[x] = (m, rest)
-            else:
-                pieces[x] = (rest, m)
-            continue
-        ps = [sub[c] for c in kids]
-        for m in ps:
-            rest &= ~m
-        if rest:
-            ps.append(rest)
-        ps.sort(key=lambda m: m & -m)
-        pieces[x] = tuple(ps)
-    return pieces, bridges
-
-
-def _cut_edges(
-    pieces: tuple[int, ...], removed: tuple[tuple[int, int], ...], adj: dict[int, int] | tuple[int, ...]
-) -> tuple[int, ...] | None:
-    """Pieces after also deleting ``removed`` edges, or None if none of them splits a piece."""
-    gone: dict[int, int] = {}
-    for u, v in removed:
-        gone[u] = gone.get(u, 0) | (1 << v)
-        gone[v] = gone.get(v, 0) | (1 << u)
-    dirty = 0
-    for u, v in removed:
-        piece = next((m for m in pieces if (m >> u) & 1), 0)
-        if not (piece >> v) & 1 or piece & dirty:
-            continue
-        # grow u's side inside the piece until v is reached (usually at once)
-        side, frontier, target = 1 << u, 1 << u, 1 << v
-        while frontier and not side & target:
-            nb = 0
-            while frontier:
-                low = frontier & -frontier
-                w = low.bit_length() - 1
-                nb |= adj[w] & ~gone.get(w, 0)
-                frontier ^= low
-            frontier = nb & piece & ~side
-            side |= frontier
-        if not side & target:
-            dirty |= piece
-    if not dirty:
-        return None
-    cut = {w: adj[w] & ~gone.get(w, 0) for w in bits(dirty)}
-    out = [m for m in pieces if not m & dirty] + list(_flood_pieces(dirty, cut))
-    out.sort(key=lambda m: m & -m)
-    return tuple(out)
-
-
-def _flood_pieces(rest: int, adj: dict[int, int]) -> tuple[int, ...]:
-    """Components of the vertex set ``rest`` under ``adj`` (sorted by lowest vertex)."""
-    out = []
-    while rest:
-        c = rest & -rest
-        frontier = c
-        while frontier:
-            nb = 0
-            while frontier:
-                low = frontier & -frontier
-                nb |= adj[low.bit_length() - 1]
-                frontier ^= low
-            frontier = nb & rest & ~c
-            c |= frontier
-        out.append(c)
-        rest &= ~c
-    return tuple(out)
-
-
-_SWAP: Perm = (1, 0)
-_ID2: Perm = (0, 1)
-_ONE: Perm = (0,)
-
-
-class _Component:
-    """Local partition of the positions x of one moving pursuer inside a component C.
-
-    A move x → y along an edge of C is bijective exactly when (a) the edge is a bridge and x
-    and y both lie in two blocks (a corridor: one piece behind, one ahead), or (b) the edge
-    lies in a block of ≥ 3 vertices and neither x nor y is a cut vertex (C − x and C − y are
-    both connected). Otherwise a piece appears, vanishes or two pieces merge.
-
-    Moves of kind (b) keep the single piece and bridges form a forest, so loops of local
-    moves transport trivially. Edges of G that the evader graph lacks (blocked, §6.2.1) break
-    that argument: a component holding one is handled by :meth:`_general`, which tests every
-    move on the pieces, transports frames breadth-first and reports loops that permute
-    pieces in ``holo``.
-    """
-
-    __slots__ = ("pieces", "rep", "frame", "nonbij", "holo")
-
-    def __init__(
-        self,
-        comp: int,
-        move_adj: tuple[int, ...],
-        flood_adj: dict[int, int] | tuple[int, ...],
-        trig: dict[int, tuple[tuple[int, int], ...]] | None = None,
-    ) -> None:
-        pieces, bridges = _blocks(comp, flood_adj)
-        self.pieces = pieces
-        self.nonbij: list[tuple[int, int, tuple[tuple[int, int], ...]]] = []
-        self.holo: list[tuple[int, int, Perm]] = []
-        odd: set[int] = set()
-        if trig:
-            # a pursuer on x also removes the blocked edges trig[x] (§6.2.1), all inside C;
-            # usually u and v stay connected round another common neighbour
-            for x, removed in trig.items():
-                new = _cut_edges(pieces[x], removed, flood_adj)
-                if new is not None:
-                    pieces[x] = new
-                    odd.add(x)
-        if not self._fast(comp, move_adj, flood_adj, bridges, odd):
-            self.nonbij.clear()
-            self._general(comp, move_adj, flood_adj, bridges, odd)
-
-    def _kind(self, x: int, y: int, bridges: set[int], big: bool) -> int:
-        """0: not bijective, 1: bijective keeping one piece, 2: corridor, pieces kept, 3: swapped."""
-        px, py = self.pieces[x], self.pieces[y]
-        if len(px) == 1 and len(py) == 1:
-            return 1 if big else 0
-        if len(px) == 2 and len(py) == 2 and ((1 << x) | (1 << y)) in bridges:
-            # the piece of C−x holding y ↔ the piece of C−y away from x, and vice versa
-            return 3 if (0 if (px[0] >> y) & 1 else 1) == (0 if (py[0] >> x) & 1 else 1) else 2
-        return 0
-
-    def _fast(
-        self,
-        comp: int,
-        move_adj: tuple[int, ...],
-        flood_adj: dict[int, int] | tuple[int, ...],
-        bridges: set[int],
-        odd: set[int],
-    ) -> bool:
-        """Classes of one- and two-piece positions; False if a move permutes ≥ 3 pieces.
-
-        Two one-piece positions x, y of a component of ≥ 3 vertices always make a bijective
-        move (C − x and C − y meet), so their classes are the components of the moves among
-        one-piece positions — a bitmask flood, no per-edge work. Only moves touching a cut
-        vertex are examined one by one.
-        """
-        pieces, nonbij, holo = self.pieces, self.nonbij, self.holo
-        big = comp.bit_count() >= 3
-        plain = flood_adj is move_adj and not odd
-        one = 0
-        multi = []
-        for x, px in pieces.items():
-            if len(px) == 1:
-                one |= 1 << x
-            else:
-                multi.append(x)
-        rep: dict[int, int] = {}
-        frame: dict[int, Perm] = {}
-        if big:
-            rest = one
-            while rest:
-                cls = rest & -rest
-                r = cls.bit_length() - 1
-                frontier = cls
-                while frontier:
-                    nb = 0
-                    while frontier:
-                        low = frontier & -frontier
-                        nb |= move_adj[low.bit_length() - 1]
-                        frontier ^= low
-                    frontier = nb & rest & ~cls
-                    cls |= frontier
-                rest &= ~cls
-                while cls:
-                    low = cls & -cls
-                    x = low.bit_length() - 1
-                    rep[x] = r
-                    frame[x] = _ONE
-                    cls ^= low
-        else:
-            for x in bits(one):
-                rep[x] = x
-                frame[x] = _ONE
-                for y in bits(move_adj[x] & one & ~((2 << x) - 1)):
-                    nonbij.append((x, y, transition_relation(pieces[x], pieces[y])))
-        if not multi:
-            self.rep, self.frame = rep, frame
-            return True
-        links: dict[int, list[tuple[int, bool]]] = {}  # bijective moves between corridor positions
-        multi_mask = comp & ~one
-        for x in multi:
-            px = pieces[x]
-            nbrs = move_adj[x] & comp & ~(multi_mask & ((2 << x) - 1))  # each multi pair once
-            while nbrs:
-                lw = nbrs & -nbrs
-                nbrs ^= lw
-                y = lw.bit_length() - 1
-                py = pieces[y]
-                if len(py) != len(px):
-                    nonbij.append((x, y, transition_relation(px, py)) if x < y else (y, x, transition_relation(py, px)))
-                    continue
-                if plain or not (x in odd or y in odd or not (flood_adj[x] >> y) & 1):
-                    if len(px) == 2 and ((1 << x) | lw) in bridges:
-                        # the piece of C−x holding y ↔ the piece of C−y away from x, and back
-                        swap = (0 if px[0] & lw else 1) == (0 if (py[0] >> x) & 1 else 1)
-                    else:
-                        nonbij.append((x, y, transition_relation(px, py)))
-                        continue
-                else:
-                    sigma = match_components(px, py)
-                    if sigma is None:
-                        nonbij.append((x, y, transition_relation(px, py)))
-                        continue
-                    if len(sigma) > 2:
-                        return False
-                    swap = sigma == _SWAP
-                links.setdefault(x, []).append((y, swap))
-                links.setdefault(y, []).append((x, swap))
-        for r in multi:
-            if r in rep:
-                continue
-            rep[r] = r
-            frame[r] = _ID2 if len(pieces[r]) == 2 else tuple(range(len(pieces[r])))
-            todo = [r]
-            while todo:
-                v = todo.pop()
-                fv = frame[v]
-                for w, swap in links.get(v, ()):
-                    fw = (fv[1], fv[0]) if swap else fv
-                    got = frame.get(w)
-                    if got is None:
-                        rep[w] = r
-                        frame[w] = fw
-                        todo.append(w)
-                    elif got != fw and v < w:
-                        holo.append((v, w, _SWAP if swap else _ID2))
-        self.rep, self.frame = rep, frame
-        return True
-
-    def _general(
-        self,
-        comp: int,
-        move_adj: tuple[int, ...],
-        flood_adj: dict[int, int] | tuple[int, ...],
-        bridges: set[int],
-        odd: set[int],
-    ) -> None:
-        pieces = self.pieces
-        big = comp.bit_count() >= 3
-        nbrs: dict[int, list[tuple[int, Perm, Perm]]] = {x: [] for x in pieces}
-        kinds = (None, _ONE, _ID2, _SWAP)
-        for x, px in pieces.items():
-            higher = move_adj[x] & comp & ~((2 << x) - 1)
-            while higher:
-                lw = higher & -higher
-                higher ^= lw
-                y = lw.bit_length() - 1
-                py = pieces[y]
-                sigma: Perm | None
-                if x in odd or y in odd or not (flood_adj[x] >> y) & 1:
-                    sigma = match_components(px, py)
-                else:
-                    sigma = kinds[self._kind(x, y, bridges, big)]
-                if sigma is None:
-                    self.nonbij.append((x, y, transition_relation(px, py)))
-                else:
-                    inv = sigma if len(sigma) < 3 else invert(sigma)
-                    nbrs[x].append((y, sigma, inv))
-                    nbrs[y].append((x, inv, sigma))
-        rep: dict[int, int] = {}
-        frame: dict[int, Perm] = {}
-        for r in pieces:
-            if r in rep:
-                continue
-            rep[r] = r
-            frame[r] = tuple(range(len(pieces[r])))
-            todo = [r]
-            while todo:
-                x = todo.pop()
-                fx = frame[x]
-                for y, sg, inv in nbrs[x]:
-                    # sg: pieces of x -> pieces of y; frame[y] = frame[x] ∘ sg⁻¹
-                    fy = fx if len(inv) < 2 or inv == _ID2 else _compose(fx, inv)
-                    if y not in rep:
-                        rep[y] = r
-                        frame[y] = fy
-                        todo.append(y)
-                    elif y > x and frame[y] != fy:
-                        self.holo.append((x, y, sg))
-        self.rep = rep
-        self.frame = frame
-
-
-_COMPOSE: dict[tuple[Perm, Perm], Perm] = {}
-
-
-def _compose(a: Perm, b: Perm) -> Perm:
-    got = _COMPOSE.get((a, b))
-    if got is None:
-        got = compose(a, b)
-        if len(_COMPOSE) < 200_000:
-            _COMPOSE[(a, b)] = got
-    return got
-
-
 class _Grouped:
     def __init__(self, graph: PursuitGraph, n: int, space: ConfigurationSpace, sink: MoveSink) -> None:
         self.g = graph
         self.n = n
         self.space = space
         self.sink = sink
-        self.memo: dict[object, _Component] = {}
+        self.memo: dict[object, LocalMoves] = {}
         self.sig_cache: dict[tuple[object, ...], int] = {}
         self.rel_cache: dict[tuple[object, ...], int] = {}
         self.ident: dict[int, int] = {}
@@ -540,7 +167,7 @@ class _Grouped:
                         trig.setdefault(x, []).append((u, v))
                         if ci_of[u] != ci_of[x] or ci_of[v] != ci_of[x]:
                             special |= 1 << x
-        info: list[_Component | None] = [None] * k0
+        info: list[LocalMoves | None] = [None] * k0
         kx = [k0] * n_v  # number of components of R + x
         px: list[tuple[int, ...]] = [()] * n_v  # positions of the pieces of C_x - x in its frame
         frames: dict[int, tuple[int, ...]] = {}
@@ -565,7 +192,7 @@ class _Grouped:
             if c is None:
                 if len(self.memo) >= MEMO_LIMIT:
                     self.memo.clear()
-                c = self.memo[key] = _Component(comp, g.adjacency, flood_adj, local)
+                c = self.memo[key] = LocalMoves(comp, g.adjacency, flood_adj, local)
             info[ci] = c
             others = lows[:ci] + lows[ci + 1 :]
             km = k0 - 1
@@ -594,7 +221,7 @@ class _Grouped:
             for x, r in c.rep.items():
                 if r != x:
                     p1, p2, fr = px[x], px[r], frame[x]
-                    if p1 is p2 and (fr is _ONE or fr == _ID2):
+                    if p1 is p2 and (fr is ONE or fr == ID2):
                         k = kx[x]
                         sid = ident.get(k)
                         if sid is None:
@@ -639,7 +266,7 @@ class _Grouped:
             self.emit_nb(r_stack, r_free, self.relation(k0, k1, (ci,), pos, local))
 
     def frame_of(
-        self, x: int, occ: int, base: tuple[int, ...], info: list[_Component | None], ci_of: list[int]
+        self, x: int, occ: int, base: tuple[int, ...], info: list[LocalMoves | None], ci_of: list[int]
     ) -> tuple[int, ...]:
         if (occ >> x) & 1:
             return base

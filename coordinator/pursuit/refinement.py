@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import logging
 from array import array
+from bisect import bisect_right
 from collections import deque
 from collections.abc import Sequence
 from functools import lru_cache
@@ -27,6 +28,7 @@ import numpy as np
 
 from .abstraction import Abstraction
 from .configuration import Config, adjacent, support
+from .graph import bits
 from .planning import AbstractPlan
 from .transition import evader_components, match_components
 
@@ -44,6 +46,8 @@ class _Refiner:
         self.ab = ab
         self.size = ab.space.size
         self.self_moves: dict[int, set[int]] = {}
+        self.binom = ab.space.binom
+        self.nbrs = [bits(a) for a in ab.graph.adjacency]
         self.gamma = array("i")
         self.gamma.frombytes(ab.gamma.astype(np.int32).tobytes())
         graph = ab.graph
@@ -124,9 +128,9 @@ class _Refiner:
         With ``keep`` only the pursuer not in the multiset ``keep`` moves.
         """
         ab = self.ab
-        rank, gamma, size, graph = ab.space.rank, self.gamma, self.size, ab.graph
+        gamma, size = self.gamma, self.size
         blocked = self.blocked(s)
-        r0 = rank(start)
+        r0 = ab.space.rank(start)
         if r0 in goal:
             return [start]
         parent: dict[Config, Config | None] = {start: None}
@@ -134,12 +138,11 @@ class _Refiner:
         while queue:
             cfg, rk = queue.popleft()
             base = rk * size
-            for nxt in adjacent(graph, cfg):
+            for nxt, rn in self.moves(cfg):
                 if nxt in parent:
                     continue
                 if keep is not None and not _contains(nxt, keep):
                     continue
-                rn = rank(nxt)
                 if gamma[rn] != s or base + rn in blocked:
                     continue
                 parent[nxt] = cfg
@@ -153,6 +156,29 @@ class _Refiner:
                     return path
                 queue.append((nxt, rn))
         return None
+
+    def moves(self, cfg: Config) -> list[tuple[Config, int]]:
+        """Adjacent(cfg) with the rank of each neighbour (prefix/suffix sums of the ranks)."""
+        binom, nbrs = self.binom, self.nbrs
+        n = len(cfg)
+        out = []
+        prev = -1
+        for i in range(n):
+            u = cfg[i]
+            if u == prev:
+                continue
+            prev = u
+            rest = cfg[:i] + cfg[i + 1 :]
+            pre = [0] * n
+            for j in range(1, n):
+                pre[j] = pre[j - 1] + binom[j - 1][rest[j - 1] + j - 1]
+            suf = [0] * n
+            for j in range(n - 2, -1, -1):
+                suf[j] = suf[j + 1] + binom[j + 1][rest[j] + j + 1]
+            for w in nbrs[u]:
+                j = bisect_right(rest, w)
+                out.append((rest[:j] + (w,) + rest[j:], pre[j] + suf[j] + binom[j][w + j]))
+        return out
 
     def search_labels(self, start: Config, labels: int, s: int, pre: int, goal: dict[int, int]) -> list[Config]:
         """Exact search over (configuration, label set) pairs inside a state with monodromy."""

@@ -10,6 +10,7 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 
+from coordinator.pursuit.baseline import baseline_min_pursuers
 from coordinator.pursuit.errors import PursuitInputError
 from coordinator.pursuit.map_graph import CONTAIN_TOL, footprint, graph_from_map
 from coordinator.pursuit.synthesis import synthesize
@@ -46,15 +47,24 @@ def test_every_free_point_is_seen_by_a_sample(which: str, request) -> None:
         assert any(_sees(poly, p, z) for p in pos if math.dist(p, z) <= R), z
 
 
-def test_room_with_pillar_has_a_loop_and_needs_two(room) -> None:
+def test_room_with_pillar_has_a_loop(room) -> None:
     g = room.graph
     assert g.is_connected()
     assert len(nx.cycle_basis(g.to_networkx())) >= 1
-    assert synthesize(g).n_pursuers == 2
+    res = synthesize(g)
+    assert res.n_pursuers >= 2  # one pursuer never clears a loop
+    assert baseline_min_pursuers(g, max_pursuers=res.n_pursuers).n_pursuers == res.n_pursuers
 
 
-def test_l_corridor_is_cleared_by_one(corridor) -> None:
-    assert synthesize(corridor.graph).n_pursuers == 1
+def test_straight_corridor_is_a_path_cleared_by_one() -> None:
+    mg = graph_from_map(box(0, 0, 8, 1), R)
+    assert nx.is_isomorphic(mg.graph.to_networkx(), nx.path_graph(mg.graph.n))
+    assert synthesize(mg.graph).n_pursuers == 1
+
+
+def test_l_corridor_agrees_with_baseline(corridor) -> None:
+    res = synthesize(corridor.graph)
+    assert baseline_min_pursuers(corridor.graph, max_pursuers=3).n_pursuers == res.n_pursuers
 
 
 @pytest.mark.parametrize("which", ["room", "corridor"])

@@ -135,3 +135,17 @@ def test_baseline_limits() -> None:
     g = PursuitGraph.from_networkx(nx.grid_2d_graph(3, 3))
     assert baseline_plan(g, 2, max_beliefs=10).status == "aborted"
     assert baseline_plan(g, 2, should_stop=lambda: True).status in ("aborted", "cleared", "impossible")
+
+
+def test_refiner_neighbour_ranks() -> None:
+    from coordinator.pursuit.configuration import adjacent
+    from coordinator.pursuit.refinement import _Refiner
+
+    g = PursuitGraph.from_networkx(nx.petersen_graph())
+    ab = partition_grouped(g, 3)
+    rf = _Refiner(ab)
+    for r in range(0, ab.space.size, 7):
+        cfg = ab.space.unrank(r)
+        got = rf.moves(cfg)
+        assert sorted(q for q, _ in got) == sorted(adjacent(g, cfg))
+        assert all(ab.space.rank(q) == rq for q, rq in got)

@@ -25,7 +25,7 @@ import threading
 import time
 from collections import defaultdict
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, TypeVar
+from typing import Any, Callable, TypeVar
 
 from swarm_msgs import DecodeError, Keys, decode, encode
 
@@ -402,13 +402,3 @@ def bus_config_from_args(args: Any, mode: str = "client") -> BusConfig:
                      user=args.zenoh_user, password=args.zenoh_password, extra=extra,
                      config_file=getattr(args, "zenoh_config", "") or "", fault=fault)
 
-
-def iter_chunks(items: Iterable[T], n: int) -> Iterable[list[T]]:
-    buf: list[T] = []
-    for x in items:
-        buf.append(x)
-        if len(buf) == n:
-            yield buf
-            buf = []
-    if buf:
-        yield buf

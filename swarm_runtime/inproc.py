@@ -19,7 +19,7 @@ import logging
 from dataclasses import replace
 from typing import Any, Callable, Mapping
 
-from swarm_msgs import Observation, Task, decode, encode
+from swarm_msgs import Observation, decode, encode
 from swarm_runtime.node_common import ROLE_STREAM, rng_for
 
 log = logging.getLogger(__name__)

@@ -3,32 +3,16 @@
 from __future__ import annotations
 
 import math
-from itertools import combinations
 
 import numpy as np
 import pytest
 
 from coordinator.coverage.deployment_angle import away_from_neighbours, deployment_angle
 from coordinator.coverage.placement import apex_placement, triangulate
+from tests.unit.coverage_oracle import sense
 
 
 
-def sense(pos: dict[int, tuple[float, float]], r_v: float = 1.0, headings: dict[int, float] | None = None,
-          blocked: set[frozenset[int]] = frozenset()):
-    """Bearings in each robot's own frame + mutual adjacency, from true positions (test oracle)."""
-    headings = headings or {}
-    bear: dict[int, dict[int, float]] = {i: {} for i in pos}
-    adj: dict[int, set[int]] = {i: set() for i in pos}
-    for i, j in combinations(pos, 2):
-        (xi, yi), (xj, yj) = pos[i], pos[j]
-        if math.hypot(xj - xi, yj - yi) > r_v or frozenset((i, j)) in blocked:
-            continue
-        a = math.atan2(yj - yi, xj - xi)
-        bear[i][j] = math.remainder(a - headings.get(i, 0.0), 2 * math.pi)
-        bear[j][i] = math.remainder(a + math.pi - headings.get(j, 0.0), 2 * math.pi)
-        adj[i].add(j)
-        adj[j].add(i)
-    return bear, adj
 
 
 def test_fig37_sixty_degrees_without_neighbours():

@@ -87,11 +87,11 @@ class Judge:
             out["ok"] = bool(self._plugin.ok(out["metrics"]))
         return out
 
-    def export(self, out_dir: Path, coord: Mapping[str, Any]) -> None:
+    def export(self, out_dir: Path, coord: Mapping[str, Any], world: Any) -> None:
         """Write the mission's exported maps (GraphML / JSON) into the run folder."""
         if self._plugin is not None and hasattr(self._plugin, "export"):
             try:
-                self._plugin.export(out_dir, coord)
+                self._plugin.export(out_dir, coord, world)
             except Exception:  # pragma: no cover - export must not lose result.json
                 log.exception("export failed")
 

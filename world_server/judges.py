@@ -7,11 +7,20 @@ the truth?), optionally ``export(out_dir, coord)``.
 
 from __future__ import annotations
 
+import json
+import os
 from typing import Any, Mapping
 
 import numpy as np
 
 __all__ = ["JUDGES", "CoverageJudge"]
+
+
+def _write(path: Any, text: str) -> None:
+    """Write atomically: a crash never leaves half a file under the final name."""
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 def _live_xy(world: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -106,16 +115,21 @@ class MappingJudge(CoverageJudge):
         return (metrics.get("kept_beta0") == 1 and metrics.get("kept_beta1") == metrics.get("holes")
                 and metrics.get("share_within_rv_of_medial_axis", 0.0) == 1.0)
 
-    def export(self, out_dir: Any, coord: Mapping[str, Any]) -> None:
-        """The APGVG as JSON (robot-ID graph) in the run folder."""
-        import json
-        import os
+    def export(self, out_dir: Any, coord: Mapping[str, Any], world: Any) -> None:
+        """The APGVG as a graph of robot IDs (JSON and GraphML) in the run folder, with the
+        true positions added as drawing hints ``x``, ``y`` (the world knows them)."""
+        from coordinator.mapping.export import from_json, to_graphml, to_json
 
-        data = coord.get("apgvg")
-        if data:
-            tmp = out_dir / "apgvg.json.part"
-            tmp.write_text(json.dumps(data, indent=1))
-            os.replace(tmp, out_dir / "apgvg.json")
+        data = coord.get("apgvg") or coord.get("summary", {}).get("apgvg")
+        if not data:
+            return
+        g = from_json(data)
+        st = world.state()
+        for rid, xy in zip(st["ids"], st["xy"]):
+            if int(rid) in g:
+                g.nodes[int(rid)]["x"], g.nodes[int(rid)]["y"] = float(xy[0]), float(xy[1])
+        _write(out_dir / "apgvg.json", json.dumps(to_json(g), indent=1))
+        _write(out_dir / "apgvg.graphml", to_graphml(g))
 
 
 class ExplorationJudge:
@@ -185,6 +199,12 @@ class ExplorationJudge:
 
     def ok(self, metrics: Mapping[str, Any]) -> bool:
         return float(metrics.get("completion", 0.0)) >= self.target
+
+    def export(self, out_dir: Any, coord: Mapping[str, Any], world: Any) -> None:
+        """The built landmark complex with its bearing lookup table (for exploitation)."""
+        data = coord.get("landmark_complex")
+        if data:
+            _write(out_dir / "landmark_complex.json", json.dumps(data, indent=1))
 
 
 JUDGES: dict[str, type] = {

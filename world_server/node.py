@@ -402,7 +402,7 @@ def main(argv: list[str] | None = None) -> int:
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
             write_json_atomic(out / "result.json", result)
-            judge.export(out, node._coord_data())
+            judge.export(out, node._coord_data(), world)
         bus.put(bus.keys.truth("result"), Blob(kind="result", tick=node.world.tick, data=_jsonable(result)))
         bus.put(bus.keys.control("stop"), Blob(kind="stop", tick=node.world.tick, data={}))
         time.sleep(0.2)

@@ -24,6 +24,7 @@ ROLE_COLOURS = {
 }
 SET_COLOURS = {
     "frontier": (0, 200, 220),  # K in cyan
+    "kept": (220, 0, 220),
     "obstacle": (140, 90, 40),  # O in brown
     "redundant": (230, 60, 60),
     "gvg": (220, 0, 220),  # APGVG in magenta
@@ -83,16 +84,23 @@ class WorldViz:
                 self.rec.scalar(f"metrics/{k}", float(v))
 
     def _coord(self, name: str, data: Mapping[str, Any], pos: Mapping[int, np.ndarray]) -> None:
+        """Draw a coordinator blob at true positions.
+
+        Any list of ID pairs (``edges``, ``frontier``, ``obstacle`` ...) becomes line strips,
+        any list of IDs (``redundant``, ``kept`` ...) becomes points, coloured by key name
+        (K cyan, O brown, APGVG magenta, redundant red). Landmark-ID blobs are skipped.
+        """
+        if name in ("landmark_complex", "summary"):
+            return
         rr = self.rr
-        edges = data.get("robot_edges")
-        if edges:
-            strips = [[pos[a], pos[b]] for a, b in edges if a in pos and b in pos]
-            col = SET_COLOURS.get(name, (120, 120, 120))
-            self.rec.log(f"world/coord/{name}/edges",
-                         rr.LineStrips2D(np.asarray(strips).reshape(-1, 2, 2) if strips else np.zeros((0, 2, 2)),
-                                         colors=[col], radii=[0.01]))
-        for set_name, members in (data.get("robot_sets") or {}).items():
-            pts = [pos[i] for i in members if i in pos]
-            col = SET_COLOURS.get(set_name, (120, 120, 120))
-            self.rec.log(f"world/coord/{name}/{set_name}",
-                         rr.Points2D(np.asarray(pts).reshape(-1, 2), colors=[col], radii=[0.07]))
+        for key, value in data.items():
+            if not isinstance(value, list) or not value or key == "vertices":
+                continue
+            col = SET_COLOURS.get("gvg" if name == "apgvg" and key == "edges" else key, (150, 150, 150))
+            if all(isinstance(e, list) and len(e) == 2 for e in value):
+                strips = [[pos[a], pos[b]] for a, b in value if a in pos and b in pos]
+                arr = np.asarray(strips, dtype=float).reshape(-1, 2, 2)
+                self.rec.log(f"world/coord/{name}/{key}", rr.LineStrips2D(arr, colors=[col], radii=[0.012]))
+            elif all(isinstance(v, int) for v in value):
+                pts = np.asarray([pos[i] for i in value if i in pos], dtype=float).reshape(-1, 2)
+                self.rec.log(f"world/coord/{name}/{key}", rr.Points2D(pts, colors=[col], radii=[0.07]))

@@ -28,7 +28,14 @@ def test_exploration_quick_terminates_and_completes(procs, tmp_path):
     assert m["tick"] < res["scenario"]["run"]["max_ticks"]
     assert res["runtime"]["missed_cmds"] == 0
     assert pids_in_session(p.pid) == []
-    # the complex is saved with the run for exploitation
+    # the complex and its bearing table are saved with the run for exploitation
+    saved = json.loads((tmp_path / "eq" / "landmark_complex.json").read_text())
+    assert saved["final"] and len(saved["free_simplices"]) == res["coordinator"]["free_simplices"]
+    # the recording verifies
+    import subprocess
+
+    v = subprocess.run(["rerun", "rrd", "verify", str(tmp_path / "eq" / "world.rrd")], capture_output=True, text=True, timeout=120)
+    assert v.returncode == 0, v.stderr
     from swarm_runtime.inproc import run_inproc
     from swarm_runtime.scenario import load_scenario
 

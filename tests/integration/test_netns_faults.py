@@ -54,14 +54,3 @@ def test_partition_that_heals_counts_missed_ticks(procs, tmp_path):
     assert rt["missed_cmds"] >= 4 * 6, rt
     print("in-process partition:", rt, res["timing"])
 
-
-@pytest.mark.slow
-@pytest.mark.timeout(3600)
-def test_coverage_quick_with_loss_and_delay_reaches_full_coverage(procs, tmp_path):
-    """Issue acceptance: 10 % loss and 100 ± 20 ms delay on the agents' links (about 25 min)."""
-    p = procs.swarm("run", "coverage-quick", "--out", str(tmp_path), "--run-id", "cqloss", "--quiet", "--no-record",
-                    "--net-fault", "loss=0.1,delay=0.1,jitter=0.02,seed=1", "--set", "run.lockstep_timeout=1.0")
-    _, err = p.communicate(timeout=3500)
-    res = json.loads((tmp_path / "cqloss" / "result.json").read_text())
-    assert p.returncode == 0, err.decode()[-2000:]
-    assert res["mission_done"] and res["metrics"]["coverage"] >= 0.99

@@ -8,11 +8,14 @@ with disc footprints of r = 1 m and line of sight (§6.4.1: "a disc sensor footp
 radius of one meter"); widths are in metres, so "width w" = corridors w footprint radii wide.
 
 * Trees (Fig 6.9a, 6.10): ``pe-tree:k=K,w=W`` — a horizontal corridor with K vertical dead-end
-  branches of width W (default length 4 m, spacing 3 m); K = 1..4 (w = 1) and 1..4 (w = 2)
-  give 7–37 vertices (the text: 8–48). Table 6.1's "tree with 1 / 2 branches" are K = 1, 2.
+  branches of width W m (default length 4 m, spacing 3 m); K = 1..4 give 7–19 vertices for
+  w = 1 m and 12–35 for the w = 2 rows (the text: 8–48). "w = 2" is rebuilt as 1.5 m
+  corridors (the widths that reproduce the text's counts, see the notes) and, for
+  comparison, as 2.0 m. Table 6.1's "tree with 1 / 2 branches" are K = 1, 2.
 * Ladders (Fig 6.9b, 6.11): ``pe-ladder:k=K,w=W,length=L`` — two rails joined by K steps
-  (K − 1 loops). L = 10 m for w = 1 (16–34 vertices), L = 8 / 6 m for w = 2 (30 / 39 vertices):
-  the text's 30–52. Table 6.1's 14-vertex "ladder with 2 steps" is K = 2, L = 8 m (14 vertices).
+  (K − 1 loops). L = 10 m for w = 1 (16–34 vertices), L = 8 / 6 m for the w = 2 rows
+  (26–34 vertices): the text's 30–52. Table 6.1's 14-vertex "ladder with 2 steps" is K = 2,
+  L = 8 m (14 vertices).
 * 3 × 4 grid with narrow passages (Fig 6.12): ``pe-grid`` — 3 × 4 blocks of 1.5 m, passages
   0.8 m wide (43 vertices; the text: 46).
 * Curved hallway with varying passage size (Fig 6.13): ``pe-hallway`` (a closed curved hallway
@@ -65,19 +68,49 @@ CASES = [
     Case("tree k=2 w=1 (Table 6.1)", "pe-tree:k=2", diss_v="13", diss_n="2", diss_fw="0.034", diss_base="49.95", baseline=True),
     Case("tree k=3 w=1", "pe-tree:k=3", diss_v="8-48", diss_n="2", baseline=True),
     Case("tree k=4 w=1", "pe-tree:k=4", diss_v="8-48", diss_n="2", baseline=True),
-    Case("tree k=1 w=2", "pe-tree:k=1,w=2", diss_v="8-48", diss_n="3", baseline=True),
-    Case("tree k=2 w=2", "pe-tree:k=2,w=2", diss_v="8-48", diss_n="3", baseline=True),
-    Case("tree k=3 w=2", "pe-tree:k=3,w=2", diss_v="8-48", diss_n="3", quick=False),
-    Case("tree k=4 w=2", "pe-tree:k=4,w=2", diss_v="8-48", diss_n="3", quick=False),
+    Case("tree k=1 w=2 (1.5 m)", "pe-tree:k=1,w=1.5", diss_v="8-48", diss_n="3", baseline=True),
+    Case("tree k=2 w=2 (1.5 m)", "pe-tree:k=2,w=1.5", diss_v="8-48", diss_n="3", baseline=True),
+    Case("tree k=4 w=2 (1.5 m)", "pe-tree:k=4,w=1.5", diss_v="8-48", diss_n="3", baseline=True, quick=False),
+    Case("tree k=2 w=2 (2.0 m)", "pe-tree:k=2,w=2", diss_v="8-48", diss_n="3", baseline=True),
     Case("ladder k=2 w=1 (Table 6.1)", "pe-ladder:k=2,length=8", diss_v="14", diss_n="2", diss_fw="0.018", diss_base="1082.77", baseline=True),
     Case("ladder k=2 w=1", "pe-ladder:k=2,length=10", diss_v="30-52", diss_n="2", baseline=True),
     Case("ladder k=3 w=1", "pe-ladder:k=3,length=10", diss_v="30-52", diss_n="3", baseline=True),
-    Case("ladder k=4 w=1", "pe-ladder:k=4,length=10", diss_v="30-52", diss_n="3", quick=False),
-    Case("ladder k=2 w=2", "pe-ladder:k=2,w=2,length=8", diss_v="30-52", diss_n="3", quick=False),
-    Case("ladder k=3 w=2", "pe-ladder:k=3,w=2,length=6", diss_v="30-52", diss_n="4", quick=False),
-    Case("3x4 grid, narrow passages", "pe-grid", diss_v="46", diss_n="4", diss_fw="105.59 (N=4)"),
-    Case("curved hallway", "pe-hallway", scale=1.45, diss_v="53", diss_n="5", diss_fw="4076.32 (N=5)", max_n=5, quick=False),
+    Case("ladder k=4 w=1", "pe-ladder:k=4,length=10", diss_v="30-52", diss_n="3", baseline=True, quick=False),
+    Case("ladder k=2 w=2 (1.5 m)", "pe-ladder:k=2,w=1.5,length=8", diss_v="30-52", diss_n="3", baseline=True),
+    Case("ladder k=3 w=2 (1.5 m)", "pe-ladder:k=3,w=1.5,length=6", diss_v="30-52", diss_n="4", baseline=True, quick=False),
+    Case("ladder k=2 w=2 (2.0 m)", "pe-ladder:k=2,w=2,length=8", diss_v="30-52", diss_n="3", baseline=True, quick=False),
+    Case("3x4 grid, narrow passages", "pe-grid", diss_v="46", diss_n="4", diss_fw="105.59 (N=4)", baseline=True),
+    Case("curved hallway (x1.45)", "pe-hallway", scale=1.45, diss_v="53", diss_n="5", diss_fw="4076.32 (N=5)", quick=False),
 ]
+
+NOTES = """
+Notes
+* Times: wall-clock s on this shared 2-core machine [CPU s]; "framework" = Algorithm 10 from
+  N = 1 up to the N found (partition + abstract planning + refinement for every N), so it
+  includes proving N - 1 insufficient. Per-N figures are on the line below each map.
+* 46 V / 4 pursuers: the grid's N = 4 attempt (partition + planning, a proof that 4 do not
+  suffice here) vs the dissertation's 105.59 s; 53 V / 5 pursuers: the hallway's N = 5 attempt
+  vs 4076.32 s. Their figures are C++; ours are Python.
+* Baseline: the same action/observation model, breadth-first over (multiset, contamination
+  bitmask), stopped at the cap. It is far faster than the dissertation's figures because
+  contamination is always a union of evader components of the current configuration, so few
+  belief states are reachable, and a plan is often found early; it blows up when it has to
+  prove that N - 1 pursuers do not suffice on larger maps (the grid), which the abstraction
+  does with a few hundred abstract states.
+* Pursuers found vs the dissertation:
+  - w = 1 trees and ladders, the hallway: equal.
+  - w = 2 read as 2.0 m corridors: one more pursuer than the text (4 vs 3). Two-metre
+    corridors are sampled as two rows of footprints (a triangulated strip); no single
+    footprint spans the corridor, so every cut costs two pursuers. The text's "+1 pursuer
+    for w = 2" everywhere means one of its pursuers still blocks a w = 2 corridor; with
+    1.5 m corridors our sampling behaves that way and the trees and the one-loop ladder
+    match (3); the two-loop ladder still needs 5 (text: 4).
+  - grid: 5 vs 4. The pure 4 x 5 lattice of intersections needs 4 in this model (checked:
+    grid_2d_graph(4, 5) -> 4), but the Čech graph of our passages has several samples and
+    diagonal footprint overlaps at each crossing (lines of sight across a crossing), which
+    widens the cuts; a map reconstruction effect, not a planner one (the baseline agrees on
+    every map it finishes).
+"""
 
 REACH = Case("single 400 m loop (reach, N=2)", "pe-ladder:k=2,length=96,spacing=100", diss_v="few hundred", diss_n="2")
 
@@ -161,11 +194,11 @@ def reach(widths: list[int]) -> None:
 
 
 def savings(cap: float) -> None:
-    """What multisets save over the dissertation's ordered tuples."""
+    """What multisets save over the dissertation's ordered tuples (and the grouped engine)."""
     print("\nMultisets (sorted tuples) vs ordered tuples (the dissertation's configuration space):")
-    w = [34, 2, 20, 20, 20, 26, 20]
-    print(row(["graph", "N", "configs ord/multi", "states ord/multi", "Alg 9 s ord/multi", "baseline beliefs ord/multi", "baseline s ord/multi"], w))
-    for spec, n in (("pe-tree:k=2", 2), ("pe-ladder:k=2,length=5", 2), ("pe-ladder:k=3,length=10", 3)):
+    w = [34, 2, 20, 18, 20, 14, 26, 20]
+    print(row(["graph", "N", "configs ord/multi", "states ord/multi", "Alg 9 s ord/multi", "grouped s", "baseline beliefs ord/multi", "baseline s ord/multi"], w))
+    for spec, n in (("pe-tree:k=2", 2), ("pe-ladder:k=2,length=8", 2), ("pe-ladder:k=3,length=10", 3), ("pe-tree:k=2,w=1.5", 3)):
         mg, start = build(Case(spec, spec))
         g = mg.graph
         t = time.perf_counter()
@@ -174,6 +207,9 @@ def savings(cap: float) -> None:
         t = time.perf_counter()
         fm = forward_search(g, n)
         t_fm = time.perf_counter() - t
+        t = time.perf_counter()
+        partition_grouped(g, n)
+        t_gr = time.perf_counter() - t
         res = []
         for ordered in (True, False):
             t = time.perf_counter()
@@ -182,16 +218,16 @@ def savings(cap: float) -> None:
         (bo, t_bo), (bm, t_bm) = res
         capped = " (cap)" if "aborted" in (bo.status, bm.status) else ""
         print(row([f"{spec} ({g.n} V)", str(n), f"{fo.n_configs}/{fm.n_configs}", f"{fo.n_states}/{fm.n_states}",
-                   f"{t_fo:.2f}/{t_fm:.2f}", f"{bo.beliefs}/{bm.beliefs}{capped}", f"{t_bo:.2f}/{t_bm:.2f}"], w), flush=True)
+                   f"{t_fo:.2f}/{t_fm:.2f}", f"{t_gr:.2f}", f"{bo.beliefs}/{bm.beliefs}{capped}", f"{t_bo:.2f}/{t_bm:.2f}"], w), flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small maps only, N <= 4 (about a minute)")
-    ap.add_argument("--cap", type=float, default=None, help="baseline wall-clock cap [s] (default 60, quick 10)")
+    ap.add_argument("--cap", type=float, default=None, help="baseline wall-clock cap [s] (default 30, quick 10)")
     ap.add_argument("--only", default=None, help="run the cases whose label contains this text")
     args = ap.parse_args(argv)
-    cap = args.cap if args.cap is not None else (10.0 if args.quick else 60.0)
+    cap = args.cap if args.cap is not None else (10.0 if args.quick else 30.0)
     widths = [30, 9, 5, 7, 8, 20, 14, 34, 9, 5]
     print(row(["map", "V ours/diss", "E", "N ours/diss", "states", "framework s [cpu]", "diss framework", "baseline s (ours)", "diss base", "check"], widths))
     t0 = time.perf_counter()
@@ -205,7 +241,8 @@ def main(argv: list[str] | None = None) -> int:
         reach(widths)
     if not args.only:
         savings(cap)
-    print(f"\ntotal {time.perf_counter() - t0:.1f} s")
+    print(NOTES)
+    print(f"total {time.perf_counter() - t0:.1f} s")
     return 0
 
 

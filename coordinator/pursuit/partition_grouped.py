@@ -7,15 +7,23 @@ engine computes the evader components of R once; a configuration R + x then diff
 the component C of R that contains x, which splits into the *pieces* of C − x. Which moves of
 the pursuer x inside C are bijective, and how the pieces correspond, depends on C alone, so it
 is computed once per distinct component (memoised) as a small local partition of C's
-vertices. Per rest, each configuration R + x is reported joined to its local class
+vertices (:class:`~.local_moves.LocalMoves`). Per rest, each configuration R + x is reported joined to its local class
 representative (one move per configuration instead of one per edge), non-bijective moves and
 local loops with non-trivial transport are reported as they are, and the moves onto or off
 the vertices of R, or across blocked edges, are evaluated directly. Dropping the other
 bijective moves loses nothing: each is parallel to a path of local moves with the same
 transport, so components, frames and monodromy are unchanged.
 
-With §6.2.1 blockers a pursuer x can remove edges elsewhere; a component holding such an x
-is evaluated directly for that rest.
+§6.2.1 blockers: edges that can never matter are dropped from the evader graph once
+(``PursuitGraph.evader_adjacency``); the rest of R's blocked edges are removed from the
+flood; a pursuer x whose own blocked edges lie in its component is handled inside
+``LocalMoves`` (its pieces are re-cut), and a component holding an x whose blocked edges
+reach another component is evaluated directly for that rest.
+
+Cost: one pass over the C(|V|+N−2, N−1) rests, O(|V| + |E|) Python work each (a Tarjan
+search of the new components, a bitmask flood for the one-piece classes), instead of
+O(dN) bijection tests per configuration; the merging of classes into abstract states and
+the frames run in scipy/numpy (:mod:`.abstraction`).
 
 >>> import networkx as nx
 >>> from coordinator.pursuit.graph import PursuitGraph

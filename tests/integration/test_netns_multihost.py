@@ -51,7 +51,7 @@ class TwoHostRun:
 def start_two_host_run(procs, lab: NetnsLab, tmp: Path, run: str, *, robots: int, max_ticks: int,
                        coordinator: bool = False, link_fault: FaultSpec | None = None,
                        lockstep_timeout: float = 5.0, router_lease_ms: int = 1000,
-                       sets: dict | None = None) -> TwoHostRun:
+                       sets: dict | None = None, scenario: str = "disperse") -> TwoHostRun:
     a, b = lab.hosts
     sec = generate_secrets(tmp / "secrets", run, range(robots), tls=True,
                            hosts=["127.0.0.1", "localhost", a.addr, b.addr])
@@ -61,7 +61,7 @@ def start_two_host_run(procs, lab: NetnsLab, tmp: Path, run: str, *, robots: int
     rcfg.write_text(json.dumps(router_cfg))
     overrides = {"robots.count": robots, "run.max_ticks": max_ticks, "run.coordinator": coordinator,
                  "run.lockstep_timeout": lockstep_timeout, **(sets or {})}
-    sc = load_scenario("disperse", overrides)
+    sc = load_scenario(scenario, overrides)
     scen = tmp / "scenario.toml"
     scen.write_text(dump_toml(sc))
     out = tmp / run
@@ -126,6 +126,18 @@ def test_disperse_agents_on_another_host_over_mtls(procs, lab, tmp_path):
     ref = json.loads((tmp_path / "one" / "nets" / "result.json").read_text())
     assert ref["ok"] is True, one.stderr
     assert ref["state_digest"] == res["state_digest"]
+
+
+@pytest.mark.timeout(900)
+def test_coverage_quick_with_agents_on_another_host_over_mtls(procs, lab, tmp_path):
+    """The coverage mission across two hosts with TLS on every link: full true coverage."""
+    sc = load_scenario("coverage-quick")
+    r = start_two_host_run(procs, lab, tmp_path, "netcov", robots=sc["robots"]["count"],
+                           max_ticks=sc["run"]["max_ticks"], coordinator=True, scenario="coverage-quick")
+    res = finish(r, tmp_path, timeout=850)
+    assert res["ok"] is True and res["mission_done"] is True
+    assert res["metrics"]["coverage"] >= 0.99
+    assert res["runtime"]["missed_cmds"] == 0 and res["runtime"]["bad_samples_total"] == 0
 
 
 def test_lossy_delayed_link_still_terminates(procs, lab, tmp_path):

@@ -141,6 +141,11 @@ def zenoh_config(cfg: BusConfig) -> Any:
     c.insert_json5("transport/shared_memory/enabled", "false")
     c.insert_json5("transport/link/tx/lease", str(int(cfg.lease_ms)))
     c.insert_json5("transport/link/tx/keep_alive", "4")
+    if cfg.mode == "client":
+        # small batches and buffers: a robot's messages are a few hundred bytes, and the
+        # 64 KiB defaults cost each of hundreds of agent processes memory it never uses
+        c.insert_json5("transport/link/tx/batch_size", "8192")
+        c.insert_json5("transport/link/rx/buffer_size", "16384")
     c.insert_json5("listen/endpoints", json.dumps(list(cfg.listen)))
     c.insert_json5("connect/endpoints", json.dumps(list(cfg.connect)))
     if cfg.connect:

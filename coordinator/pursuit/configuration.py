@@ -2,7 +2,12 @@
 
 Pursuers are interchangeable, so a configuration is a *multiset* of vertices, stored as a
 sorted tuple; the dissertation uses ordered tuples, which have up to N! copies of each
-multiset (|V|^N instead of C(|V|+N−1, N) configurations). Multisets are indexed by the
+multiset (|V|^N instead of C(|V|+N−1, N) configurations). Measured by
+``benchmarks/pursuit.py`` on a 25-vertex two-loop ladder with N = 3: 15 625 → 2 925
+configurations, 44 → 10 abstract states (ordered tuples also split states that only differ
+by which pursuer is where), Algorithm 9 3× faster, and 40 940 → 7 328 baseline belief
+states. The price is more monodromy: with multisets, two pursuers going half-way round a
+loop swap the arcs between them (see :mod:`.abstraction`). Multisets are indexed by the
 combinatorial number system: a sorted (a_0 ≤ … ≤ a_{N−1}) maps to the strictly increasing
 b_i = a_i + i and rank = Σ C(b_i, i+1), a bijection onto 0 .. C(|V|+N−1, N) − 1.
 

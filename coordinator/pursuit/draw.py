@@ -106,13 +106,15 @@ def draw_strategy(
         for u, v in graph.edges():
             d.line([at(pos[u]), at(pos[v])], fill=GREY, width=1)
         c = cont[t] if t >= 0 else 0
-        occupied = set(strategy.steps[t]) if t >= 0 and strategy is not None else set()
+        occupied = list(strategy.steps[t]) if t >= 0 and strategy is not None else []
         for v in range(graph.n):
             x, y = at(pos[v])
             col = RED if (c >> v) & 1 else (GREEN if t >= 0 else GREY)
             d.ellipse([x - r, y - r, x + r, y + r], fill=col)
             if v in occupied:
                 d.ellipse([x - 2 * r, y - 2 * r, x + 2 * r, y + 2 * r], outline=BLUE, width=3)
+                if occupied.count(v) > 1:  # stacked pursuers
+                    d.text((x + 2 * r, y - 3 * r), f"x{occupied.count(v)}", fill=BLUE)
         if t >= 0:
             d.text((ox + 4, oy + 2), f"step {t}: {bin(c).count('1')} contaminated", fill=(0, 0, 0))
     return img

@@ -106,6 +106,10 @@ def launch(opts: RunOptions, stop: Any) -> int:
     (out / "logs").mkdir(parents=True, exist_ok=True)
     scen_path = out / "scenario.toml"
     _write_atomic(scen_path, dump_toml(sc))
+    if opts.record or opts.viewer:
+        from swarm_runtime.recording import disable_analytics
+
+        disable_analytics()  # rerun's usage analytics off for the viewer that opens these files
     endpoint = opts.router or f"tcp/127.0.0.1:{free_port()}"
     sec = None
     if opts.secure:  # per-run credentials, ACL and (with tls) certificates: swarm_runtime.security

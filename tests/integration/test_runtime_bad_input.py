@@ -39,14 +39,17 @@ def run(procs, tmp: Path, run_id: str, port: int, inject: bool) -> tuple[dict, d
                     "--set", "run.seed=3")
     sent = {"world": 0, "coordinator": 0, "agents": 0}
     if inject:
-        pids = tmp / run_id / "pids.json"
-        deadline = time.monotonic() + 60
-        while not pids.exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        time.sleep(2.0)  # every process has declared its subscriptions and the run is ticking
+        import threading
+
+        from swarm_msgs import Clock
+
         k = Keys(run_id)
         rng = np.random.default_rng(0)
+        ticking = threading.Event()
         with Bus(BusConfig(connect=[ep]), run_id) as bus:
+            # inject once the run is ticking: every process has declared its subscriptions
+            bus.subscribe(k.clock(), Clock, lambda key, c: ticking.set() if c.tick >= 20 else None)
+            assert ticking.wait(120), "the run never started ticking"
             for rid in range(N):
                 for payload in bad_payloads(rng):
                     bus.put_raw(k.cmd(rid), payload)

@@ -86,21 +86,30 @@ def test_same_seed_same_result(procs, tmp_path):
     assert c["state_digest"] != a["state_digest"]
 
 
-def test_sigkill_three_agents_mid_run(procs, tmp_path):
+def test_sigkill_three_agents_mid_run(procs, tmp_path, free_port):
+    import threading
+
+    from swarm_msgs import Clock
+    from swarm_runtime.bus import Bus, BusConfig
+
     run_id = "faults"
-    p = procs.swarm("run", "disperse", "--robots", "12", "--max-ticks", "400", "--out", str(tmp_path),
-                    "--run-id", run_id, "--quiet", "--no-record", "--set", "run.lockstep_timeout=5.0")
+    ep = f"tcp/127.0.0.1:{free_port}"
+    procs.swarm("router", "--listen", ep)
+    p = procs.swarm("run", "disperse", "--robots", "12", "--max-ticks", "3000", "--out", str(tmp_path),
+                    "--run-id", run_id, "--router", ep, "--quiet", "--no-record", "--set", "run.lockstep_timeout=5.0")
+    ticking = threading.Event()
+    with Bus(BusConfig(connect=[ep]), run_id) as bus:
+        # kill once the run is really ticking (every agent joined), whatever the machine's speed
+        bus.subscribe(bus.keys.clock(), Clock, lambda k, c: ticking.set() if c.tick >= 20 else None)
+        assert ticking.wait(120), "the run never started ticking"
     pids = tmp_path / run_id / "pids.json"
-    wait_for(pids)
-    # wait until the run is ticking
-    time.sleep(3.0)
     table = json.loads(pids.read_text())
     victims = [table["agent-2"], table["agent-5"], table["agent-9"]]
     for pid in victims:
         os.kill(pid, signal.SIGKILL)
     _, err = p.communicate(timeout=240)
     res = json.loads((tmp_path / run_id / "result.json").read_text())
-    assert res["metrics"]["tick"] == 400, err
+    assert res["metrics"]["tick"] == 3000, err
     assert res["metrics"]["failed"] == 3
     assert sorted(res["processes"]["killed_by_signal"]) == ["agent-2", "agent-5", "agent-9"]
     lat = res["runtime"]["drop_latency_s"]

@@ -280,26 +280,11 @@ class LocalMoves:
         rep: dict[int, int] = {}
         frame: dict[int, Perm] = {}
         if big:
-            rest = one
-            while rest:
-                cls = rest & -rest
-                r = cls.bit_length() - 1
-                frontier = cls
-                while frontier:
-                    nb = 0
-                    while frontier:
-                        low = frontier & -frontier
-                        nb |= move_adj[low.bit_length() - 1]
-                        frontier ^= low
-                    frontier = nb & rest & ~cls
-                    cls |= frontier
-                rest &= ~cls
-                while cls:
-                    low = cls & -cls
-                    x = low.bit_length() - 1
+            for cls in _flood_pieces(one, move_adj):
+                r = (cls & -cls).bit_length() - 1
+                for x in bits(cls):
                     rep[x] = r
                     frame[x] = ONE
-                    cls ^= low
         else:
             for x in bits(one):
                 rep[x] = x

@@ -61,7 +61,8 @@ def bench(n: int, ticks: int, out: Path) -> dict[str, float]:
     return {
         "robots": n,
         "exit": p.returncode,
-        "startup_s": float(res.get("processes", {}).get("startup_s", 0.0)) + float(timing.get("startup_s", 0.0)),
+        # launcher start to the world's first tick: every agent forked, registered, alive
+        "startup_s": float(res.get("processes", {}).get("to_first_tick_s") or float("nan")),
         "ticks_per_s": float(timing.get("ticks_per_s", 0.0)),
         "pss_mb_mean": (sum(pss) / len(pss) / 1024) if pss else float("nan"),
         "missed_cmds": res.get("runtime", {}).get("missed_cmds", -1),

@@ -97,6 +97,9 @@ def _list(inner: Check, cap: int = m.MAX_LIST) -> Check:
             raise DecodeError(f"{name}: expected list")
         if len(v) > cap:
             raise DecodeError(f"{name}: {len(v)} items > cap {cap}")
+        if inner is _bool:  # hot path (touch sectors): one type test per item, no labels
+            if all(type(x) is bool for x in v):
+                return tuple(v)
         return tuple(inner(f"{name}[{i}]", x) for i, x in enumerate(v))
 
     return chk
@@ -262,6 +265,16 @@ _REQUIRED = {
     cls: [f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING]
     for cls in SPECS
 }
+# per type: (field, checker, label) with the labels formatted once, the allowed keys, and
+# the defaults of optional fields (factories called per message)
+_PLAN = {cls: tuple((f, chk, f"{_NAMES[cls]}.{f}") for f, chk in SPECS[cls].items()) for cls in SPECS}
+_ALLOWED = {cls: frozenset(SPECS[cls]) | {"v", "t"} for cls in SPECS}
+_DEFAULTS = {
+    cls: [(f.name, f.default, f.default_factory) for f in fields(cls)
+          if f.default is not MISSING or f.default_factory is not MISSING]
+    for cls in SPECS
+}
+_PLAIN = {cls: not hasattr(cls, "__post_init__") and not hasattr(cls, "__slots__") for cls in SPECS}
 
 
 def _np_default(v: Any) -> Any:
@@ -304,17 +317,27 @@ def _build(cls: type[T], obj: dict) -> T:
     name = _NAMES[cls]
     if obj.get("t") != name:
         raise DecodeError(f"{name}: message type {obj.get('t')!r}")
-    spec = SPECS[cls]
-    kwargs = {}
-    for fname, chk in spec.items():
-        if fname in obj:
-            kwargs[fname] = chk(f"{name}.{fname}", obj[fname])
-    missing = [f for f in _REQUIRED[cls] if f not in obj]
-    if missing:
-        raise DecodeError(f"{name}: missing field {missing[0]!r}")
-    extra = set(obj) - set(spec) - {"v", "t"}
-    if extra:
+    if not obj.keys() <= _ALLOWED[cls]:
+        extra = set(obj) - _ALLOWED[cls]
         raise DecodeError(f"{name}: unknown fields {sorted(map(str, extra))[:5]}")
+    kwargs = {}
+    for fname, chk, label in _PLAN[cls]:
+        if fname in obj:
+            kwargs[fname] = chk(label, obj[fname])
+    for f in _REQUIRED[cls]:
+        if f not in kwargs:
+            raise DecodeError(f"{name}: missing field {f!r}")
+    if _PLAIN[cls]:
+        # every field is validated above, so fill the frozen instance's __dict__ directly:
+        # the same object the generated __init__ builds, at a third of its cost (the hot
+        # path of every sensor frame and command)
+        inst = object.__new__(cls)
+        d = inst.__dict__
+        for fname, default, factory in _DEFAULTS[cls]:
+            if fname not in kwargs:
+                d[fname] = default if factory is MISSING else factory()
+        d.update(kwargs)
+        return inst
     try:
         return cls(**kwargs)
     except TypeError as exc:

@@ -131,6 +131,7 @@ def launch(opts: RunOptions, stop: Any) -> int:
     n = int(sc["robots"]["count"])
     with_coord = opts.coordinator and bool(sc["run"]["coordinator"])
     t_start = time.monotonic()
+    t_start_unix = time.time()
     bus: Bus | None = None
     server: AgentForkServer | None = None
     progress = Progress(int(sc["run"]["max_ticks"]), opts.progress)
@@ -157,7 +158,9 @@ def launch(opts: RunOptions, stop: Any) -> int:
                                              env, str(logs / "coordinator.log")))
         from swarm_agents.behaviours import BEHAVIOURS
 
-        preload = ["swarm_agents.node", "swarm_msgs", "numpy", "zenoh"]
+        # numpy.random is a lazily imported submodule: left out, every agent pays ~20 ms
+        # of CPU importing it on its first rng_for() call
+        preload = ["swarm_agents.node", "swarm_msgs", "numpy", "numpy.random", "zenoh"]
         beh = BEHAVIOURS.get(sc["run"]["mission"])
         if beh:
             preload.append(beh.split(":")[0])
@@ -207,6 +210,9 @@ def launch(opts: RunOptions, stop: Any) -> int:
         result["processes"] = {
             "count": len(children),
             "startup_s": round(started_s, 3),
+            # launcher start to the world's first tick (every agent registered and alive)
+            "to_first_tick_s": round(float(result.get("timing", {}).get("first_tick_unix", t_start_unix))
+                                     - t_start_unix, 3) if "first_tick_unix" in result.get("timing", {}) else None,
             "errors": errors,
             "killed_by_signal": sorted(killed),
             "crashed": crashed,

@@ -19,7 +19,9 @@ descriptions in :mod:`swarm_maps.catalogue` and the scenario files; "simple-entr
 15 m × 12 m room with three rectangular obstacles and a door at the top, "office" a
 30 m × 16 m floor with ten rooms, doors and a corridor loop round two blocks.
 
-Usage: ``python benchmarks/mapping.py [--only mapping-simple] [--max-ticks N] [--seed S]``
+Usage: ``python benchmarks/mapping.py [--only mapping-simple|mapping-office|open-rect|structured]
+[--max-ticks N] [--seed S] [--progress N]`` (``--progress``: a line on stderr every N ticks, to
+measure ticks/s of a long run).
 """
 
 from __future__ import annotations
@@ -84,7 +86,7 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     return {"beta0": beta0, "beta1": beta1, "max_axis_dist": far / r_v}
 
 
-def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int) -> dict:
+def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0) -> dict:
     from coordinator.mapping.estimate import estimate_robots
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
@@ -96,6 +98,10 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int) -> dic
     t0 = time.monotonic()
     while run.world.tick < limit and not run.done:
         run.step()
+        if progress and run.world.tick % progress == 0:
+            m = run.mission
+            print(f"{name} tick {run.world.tick} {time.monotonic() - t0:.0f} s cycle {m.stage} phase {m.phase} "
+                  f"deployed {len(m.deployed)} deployments {m.deployments} kept {len(m.kept)}", file=sys.stderr, flush=True)
     wall = time.monotonic() - t0
     summary = run.mission.summary()
     st = run.world.state()
@@ -116,15 +122,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--only", help="run only this scenario name or map name")
     p.add_argument("--max-ticks", type=int, default=None)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--progress", type=int, default=0, help="print a progress line every N ticks (stderr)")
     args = p.parse_args(argv)
     register()
     header = ("scenario", "holes", "W+βL", "robots", "used", "cycles", "deploy", "kept", "β0", "β1",
               "axis/r_v", "done", "ticks", "wall s", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
-        if args.only and args.only not in (name, ov.get("map.name")):
+        if args.only and args.only != (ov.get("map.name") or name):
             continue
-        r = run_one(name, ov, args.max_ticks, args.seed)
+        r = run_one(name, ov, args.max_ticks, args.seed, args.progress)
         print(" | ".join(str(x) for x in (
             r["scenario"], r["holes"], f"{r['estimate']:.0f}", r["robots"], r["used"], r["cycles"],
             r["deployments"], r["kept"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],

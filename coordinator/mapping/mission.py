@@ -39,7 +39,7 @@ from coordinator.coverage.placement import apex_placement
 from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
-from coordinator.mapping.stage import close_stage, in_arc
+from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
 from coordinator.mission import MissionOutput
 from swarm_agents.controllers.frame_alignment import heading_offset, rotate_bearing
@@ -57,7 +57,9 @@ class MappingMission(CoverageMission):
     robot's back arc), ``min_refs`` (references in sight that end a ``follow``, 2),
     ``close_test_dist`` (m, 0.5; 0 = none: test drive of the open frontier sides before a
     cycle closes),
-    ``max_failures`` (failed trips before a free robot is given up, 3), ``follow_speed``.
+    ``home_tol`` (rad, 0.1: a test-driven frontier robot that lost one of its old
+    neighbours, or whose bearings to them are off by more (RMS), homes back onto them), ``max_failures`` (failed trips before a free robot is given
+    up, 3), ``follow_speed``.
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -71,6 +73,9 @@ class MappingMission(CoverageMission):
         self.close_test_dist = float(m.get("close_test_dist", 0.5))
         self.close_tested: set[tuple[int, int, int]] = set()
         self.close_testing: list[tuple[int, HalfEdge]] = []
+        self.close_home: dict[int, dict[int, float]] = {}
+        self.close_testing_last: list[tuple[int, HalfEdge]] = []
+        self.home_tol = float(m.get("home_tol", 0.1))
         self.stage = 1
         self.stage_set: set[int] | None = None  # None: the first cycle uses every robot
         self.old_frontier_edges: set[frozenset[int]] = set()
@@ -273,6 +278,11 @@ class MappingMission(CoverageMission):
             self._close(tick, out)
             return
         self.close_testing = []
+        # where each mover stood before its first test of the cycle, as the bearings of the
+        # robots that stay (for homing back; later rounds start from a possibly drifted spot)
+        for v in movers:
+            if v not in self.close_home:
+                self.close_home[v] = {n: b for n, b in bearings[v].items() if n not in movers}
         for v, h in sorted(movers.items()):
             w, tv, _ = oriented(h, v)
             direction = math.remainder(bearings[v][w] + tv, 2 * math.pi)
@@ -288,8 +298,25 @@ class MappingMission(CoverageMission):
             o = self.obs.get(v)
             if o is not None and o.info.get("blocked", 0.0) > 0.0:
                 self.marks.add(h.key)
-        self.close_testing = []
-        self._goto_phase("settle")
+        self.close_testing_last, self.close_testing = self.close_testing, []
+        # The drive back is by odometry, which slides and bumps make inexact: a frontier
+        # robot holds links of the map near r_v, so it homes back onto its old bearings.
+        homing = False
+        moved = {v for v, _ in self.close_testing_last}
+        for v, home in sorted(self.close_home.items()):
+            o = self.obs.get(v)
+            if v not in moved or o is None or v not in self.deployed or len(home) < 2:
+                continue
+            now = dict(o.neighbours)
+            err = [math.remainder(now[n] - b, 2 * math.pi) ** 2 if n in now else math.inf for n, b in home.items()]
+            if math.sqrt(sum(err) / len(err)) > self.home_tol:
+                out.tasks.append(self._task(v, "goto", waypoints=(tuple(sorted(home.items())),)))
+                homing = True
+        self._goto_phase("closehoming" if homing else "settle")
+
+    def _phase_closehoming(self, tick: int, out: MissionOutput) -> None:
+        if not self._busy():
+            self._goto_phase("settle")
 
     def _close(self, tick: int, out: MissionOutput) -> None:
         """End of APGVGCC^{stage}: Algorithm 6, lines 3–6."""
@@ -311,8 +338,11 @@ class MappingMission(CoverageMission):
             self.kept.setdefault(r, (cycle - 1, "stitch"))
         for r in res.free:
             self.kept.pop(r, None)
+        joins = self._join_map(whole, set(res.frontier), res.gvg.wavefront.g)
+        for r in joins:
+            self.kept.setdefault(r, (cycle, "link"))
         leftover = {r for r in self.free if r not in adj}
-        self.free = {r for r in set(res.free) | leftover if self.failures[r] < self.max_failures}
+        self.free = {r for r in (set(res.free) | leftover) - joins if self.failures[r] < self.max_failures}
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
         stage_count = len(adj) if self.stage_set is not None else len(self.deployed)
         self.history.append({
@@ -330,6 +360,7 @@ class MappingMission(CoverageMission):
         self.back_sides = set(res.back_sides)
         self.back_arcs = dict(res.back_arcs)
         self.apgvg_prev = res.gvg.vertices
+        self.close_home = {}
         self.redundant = set()
         if finished(res.frontier, self.free) or placed == 0:
             for r in res.frontier:
@@ -341,6 +372,28 @@ class MappingMission(CoverageMission):
             self._goto_phase("settle")
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
         out.publish["apgvg"] = self._apgvg_blob()
+
+    def _join_map(self, whole: Mapping[int, set[int]], frontier: set[int], g: Mapping[int, float]) -> set[int]:
+        """Robots that must stay so that the map (kept robots and 𝒦) is one piece.
+
+        ``close_stage`` joins the pieces inside the stage's complex only. A stage's robots
+        are placed next to 𝒦^i, and the trailing ends of 𝒦^i are freed, so the old map and
+        the new stage can be linked only through robots about to be freed (and a free
+        robot that leaves takes the link with it: the map falls apart and Algorithm 6
+        continues on one piece). Here the pieces of kept ∪ 𝒦^{i+1} are joined in the
+        1-skeleton of the whole swarm by :func:`~coordinator.mapping.stage.connect`, so
+        Λ^{i+1} holds only robots whose leaving cannot disconnect the map.
+        """
+        import networkx as nx
+
+        graph = nx.Graph()
+        graph.add_nodes_from(whole)
+        graph.add_edges_from((a, b) for a, nb in whole.items() for b in nb if b in whole)
+        persistent = {r for r in set(self.kept) | frontier if r in graph}
+        added = connect(persistent, graph, g) - persistent
+        if added:
+            logger.info("cycle %d: %d robots kept to join the map: %s", self.stage, len(added), sorted(added))
+        return added
 
     def _apgvg_blob(self) -> dict[str, Any]:
         g = apgvg_graph(self.kept, self.last_edges, stage={r: c for r, (c, _) in self.kept.items()},

@@ -1,8 +1,9 @@
-"""Topological mapping (ch. 4) end to end over Zenoh (slow: several minutes).
+"""Topological mapping (ch. 4) end to end over Zenoh: mapping-quick with one OS process per robot.
 
-Judged by the world: the kept robots' true visibility sub-complex is connected, its β1 is
-the number of holes of the free space, every kept robot lies within r_v of the medial
-axis, and fewer robots were used than full coverage needs.
+Judged by the world's ground truth (result.json): the kept robots' true visibility
+sub-complex is connected, its β1 is the number of holes of the free space (one), every kept
+robot lies within r_v of the medial axis, the map is written to the run folder, and the
+distributed run reproduces the in-process run of the same resolved scenario exactly.
 """
 
 from __future__ import annotations
@@ -14,15 +15,29 @@ import pytest
 from tests.conftest import pids_in_session
 
 
-@pytest.mark.slow
-@pytest.mark.timeout(3000)
+@pytest.mark.slow  # not yet reliable: seed 1 ends with kept β1 = 2 (see the helper report)
+@pytest.mark.timeout(900)
 def test_mapping_quick_builds_a_gvg_with_the_right_topology(procs, tmp_path):
     p = procs.swarm("run", "mapping-quick", "--out", str(tmp_path), "--run-id", "mq", "--quiet")
-    _, err = p.communicate(timeout=2900)
+    _, err = p.communicate(timeout=600)
     res = json.loads((tmp_path / "mq" / "result.json").read_text())
+    # the same seed in-process gives the very same final state (checked first: it tells a
+    # wrong map from a distributed run that went another way)
+    from swarm_runtime.inproc import run_inproc
+    from swarm_runtime.scenario import load_scenario
+
+    again = run_inproc(load_scenario(str(tmp_path / "mq" / "scenario.toml")))
+    assert again["state_digest"] == res["state_digest"]
     assert p.returncode == 0, err.decode()[-2000:]
+    assert res["mission_done"] is True
     m = res["metrics"]
     assert m["kept_beta0"] == 1 and m["kept_beta1"] == m["holes"] == 1
     assert m["share_within_rv_of_medial_axis"] == 1.0
-    assert (tmp_path / "mq" / "apgvg.json").exists()
+    assert m["apgvg_cycles"] >= 2  # the robots ran out once: stitching was exercised
+    assert m["kept_robots"] <= m["robots_used"] <= res["scenario"]["robots"]["count"]
+    assert m["tick"] < res["scenario"]["run"]["max_ticks"]
+    assert res["runtime"]["missed_cmds"] == 0
+    graph = json.loads((tmp_path / "mq" / "apgvg.json").read_text())
+    assert (tmp_path / "mq" / "apgvg.graphml").exists()
     assert pids_in_session(p.pid) == []
+    assert again["metrics"]["kept_robots"] == m["kept_robots"] == len(graph["nodes"])

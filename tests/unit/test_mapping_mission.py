@@ -1,6 +1,7 @@
-"""The mapping mission (dissertation §4.2, Algorithm 6) end to end in-process on mapping-quick:
-the kept robots' Rips sub-complex at their true positions is connected, its β1 equals the
-number of holes of the free space, and every kept robot is within r_v of the medial axis."""
+"""The mapping mission (dissertation §4.2, Algorithm 6) end to end in-process on mapping-loop
+(28 robots in the 5 m × 4.5 m "quick-loop" room): the kept robots' Rips sub-complex at their
+true positions is connected, its β1 equals the number of holes of the free space, and every
+kept robot is within r_v of the medial axis."""
 
 from __future__ import annotations
 
@@ -39,7 +40,7 @@ def test_mapping_quick_builds_one_loop_on_the_medial_axis(registered: None) -> N
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
 
-    sc = load_scenario("mapping-quick", {"run.seed": 42})  # about 5 min in-process
+    sc = load_scenario("mapping-loop", {"run.seed": 42})  # minutes in-process
     run = InprocRun(sc)
     while run.world.tick < int(sc["run"]["max_ticks"]) and not run.done:
         run.step()

@@ -39,6 +39,8 @@ class CoordinatorNode:
         self.stopped = False
         self.seq: dict[int, int] = {}
         self.last_tick = -1
+        self.current = -1  # the tick whose observations are being waited for
+        self.resent_tasks = 0
         self.agent_bad: dict[int, int] = {}
         self.last_ack: CoordAck | None = None
         self.announced: dict[int, int] = {}
@@ -65,17 +67,30 @@ class CoordinatorNode:
                 self.bus.put(self.bus.keys.task(rid), t)
 
     def on_clock(self, key: str, c: Clock) -> None:
+        """Queue a new tick; answer a repeated clock (the world is missing an answer).
+
+        A repeat of the tick already acknowledged re-sends the ack; a repeat of the tick
+        being waited for re-sends the unconfirmed tasks of the robots whose observation
+        has not arrived (a lost task keeps an agent from acting); anything else old is
+        ignored — queueing a repeat would step the mission twice for one tick.
+        """
+        resend: list[Any] = []
         with self.cv:
-            if c.tick == self.last_tick and self.last_ack is not None:
-                ack = self.last_ack  # the world re-sent the clock: our ack was lost
-            else:
-                ack = None
-            if ack is not None:
-                self.bus.put(self.bus.keys.coord_ack(), ack)
-                return
-            if c.tick > self.last_tick and all(c.tick != q.tick for q in self.clocks):
+            if c.tick == self.last_tick:
+                if self.last_ack is not None and self.last_ack.tick == c.tick:
+                    resend.append((self.bus.keys.coord_ack(), self.last_ack))
+            elif c.tick == self.current:
+                have = self.obs.get(c.tick, {})
+                for rid in sorted(set(c.live) - set(have)):
+                    announced = self.announced.get(rid, 0)
+                    resend += [(self.bus.keys.task(rid), t) for s, t in sorted(self.sent_tasks.get(rid, {}).items())
+                               if s <= announced]
+                self.resent_tasks += len(resend)
+            elif c.tick > self.last_tick and all(c.tick != q.tick for q in self.clocks):
                 self.clocks.append(c)
                 self.cv.notify_all()
+        for key_, msg in resend:
+            self.bus.put(key_, msg)
 
     def on_stop(self, key: str, b: Blob) -> None:
         with self.cv:
@@ -113,6 +128,7 @@ def run_coordinator(bus: Bus, scenario: dict[str, Any], stop: StopFlag) -> int:
             if not node.clocks:
                 continue
             clock = node.clocks.popleft()
+            node.current = clock.tick
             live = set(clock.live)
             node.cv.wait_for(lambda: node.stopped or live <= set(node.obs.get(clock.tick, {})), timeout=timeout)
             obs = dict(node.obs.pop(clock.tick, {}))
@@ -156,7 +172,7 @@ def run_coordinator(bus: Bus, scenario: dict[str, Any], stop: StopFlag) -> int:
 def _summary(mission: Any, node: CoordinatorNode) -> dict[str, Any]:
     """The mission's summary plus the malformed-sample counts of the coordinator and agents."""
     return {**mission.summary(), "bad_samples": node.bus.bad.total,
-            "agent_bad_samples": int(sum(node.agent_bad.values()))}
+            "agent_bad_samples": int(sum(node.agent_bad.values())), "resent_tasks": node.resent_tasks}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,7 +10,7 @@ Three ways to hurt a run's links, from the cheapest to the most real:
   the same way whatever the thread interleaving. ``partition=START:DURATION`` drops
   everything between START and START+DURATION wall seconds after the process joined.
   This is *datagram* loss — harsher than TCP, where Zenoh's reliable channel never loses a
-  message — and it exercises the lockstep timeouts.
+  message — and it exercises the lockstep retransmissions (:mod:`swarm_runtime.rto`).
 * :class:`LinkProxy` — a TCP relay put between two hosts' routers (``python -m
   swarm_runtime.netem proxy``). It delays every chunk by ``delay ± jitter`` keeping the
   byte order, stalls a chunk and everything behind it by a retransmission timeout with
@@ -331,10 +331,15 @@ class LinkProxy:
             for w in (w1, w2):
                 w.close()
 
-    async def serve(self, stop: asyncio.Event) -> None:
+    async def serve(self, stop: asyncio.Event, stats_every: float = 0.0) -> None:
+        """Relay until ``stop`` is set, logging :attr:`stats` every ``stats_every`` s (0: never)."""
         server = await asyncio.start_server(self._handle, *self.listen)
         async with server:
-            await stop.wait()
+            while not stop.is_set():
+                try:
+                    await asyncio.wait_for(stop.wait(), timeout=stats_every or None)
+                except asyncio.TimeoutError:
+                    log.info("proxy stats: %s", self.stats)
 
 
 # ------------------------------------------------------------------------------ kernel netem
@@ -382,6 +387,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--listen", type=_hostport, required=True)
     p.add_argument("--target", type=_hostport, required=True)
     p.add_argument("--fault", default="", help="loss=..,delay=..,jitter=..,seed=..,partition=AT:FOR,rto=..")
+    p.add_argument("--stats-every", type=float, default=0.0, metavar="S", help="log the relay's counters every S seconds")
     args = p.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s netem %(levelname)s: %(message)s")
     try:
@@ -398,7 +404,7 @@ def main(argv: list[str] | None = None) -> int:
         loop.add_signal_handler(signal.SIGINT, stop.set)
         loop.add_signal_handler(signal.SIGUSR1, lambda: proxy.set_partition(True))
         loop.add_signal_handler(signal.SIGUSR2, lambda: proxy.set_partition(False))
-        await proxy.serve(stop)
+        await proxy.serve(stop, args.stats_every)
 
     asyncio.run(run())
     log.info("proxy stats: %s", proxy.stats)

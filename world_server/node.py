@@ -38,6 +38,7 @@ from swarm_msgs import (
 )
 from swarm_runtime.bus import Bus, add_bus_args, bus_config_from_args
 from swarm_runtime.node_common import ConfigError, StopFlag, add_common_args, setup_logging
+from swarm_runtime.rto import RetransmitTimer
 from swarm_runtime.scenario import ScenarioError, load_scenario
 
 log = logging.getLogger(__name__)
@@ -87,7 +88,25 @@ class WorldNode:
         self.seen_tasks: dict[int, int] = {}
         self.coord_state: dict[str, Blob] = {}
         self.stats: dict[str, Any] = {"late_cmds": 0, "missed_cmds": 0, "missed_acks": 0, "ticks": 0,
-                                      "drop_latency_s": {}}
+                                      "drop_latency_s": {}, "resends": 0, "resent_frames": 0,
+                                      "missed_ticks": 0, "missed_by_robot": {}}
+        # retransmission timers (swarm_runtime.rto): frame -> command round trip, and
+        # last command -> coordinator ack; Karn's rule: no sample from the answer of a
+        # robot whose frame was re-sent, unless a duplicate shows the re-send was spurious
+        timeout = float(scenario["run"]["lockstep_timeout"])
+        lo, hi = min(0.2, timeout / 5), max(min(0.2, timeout / 5), timeout / 4)
+        self.rtt_cmd = RetransmitTimer(lo=lo, hi=hi, initial=hi)
+        self.rtt_ack = RetransmitTimer(lo=min(0.05, lo), hi=hi, initial=min(0.05, lo))
+        self.sent_at = 0.0
+        self.resent: dict[int, float] = {}  # robot -> when its frame was first re-sent this tick
+        # round trips not sampled because a re-send was pending, kept until a duplicate
+        # answer shows the re-send was spurious (RFC 3708-style detection): (tick, robot) -> s
+        self.unsampled: dict[tuple[int, int], float] = {}
+        # the timer gets one sample per tick, the slowest valid round trip (a tick waits
+        # for its slowest robot; per-robot samples would wash out the variance at once)
+        self.tick_rtt: dict[int, float] = {}
+        self.all_cmds_at: float | None = None
+        self.ack_resent = False
         self.last_cmd_wall: dict[int, float] = {}
         self.done = False
         self.finished = False
@@ -105,18 +124,43 @@ class WorldNode:
         with self.cv:
             if cmd.tick < self.tick:
                 self.stats["late_cmds"] += 1
+                self._spurious(cmd.tick, rid)
                 return
             if cmd.tick == self.tick:
+                now = time.monotonic()
                 self.cmds[rid] = (cmd.vx, cmd.vy)
-                self.last_cmd_wall[rid] = time.monotonic()
-                self.waiting.discard(rid)
-                if not self.waiting:  # wake the tick loop once, not once per robot
-                    self.cv.notify_all()
+                self.last_cmd_wall[rid] = now
+                if rid in self.waiting:
+                    self.waiting.discard(rid)
+                    again = self.resent.get(rid)
+                    if again is None or self.rtt_cmd.answers_original(now - again):
+                        self._rtt(cmd.tick, now - self.sent_at)
+                    else:
+                        self.unsampled[(cmd.tick, rid)] = now - self.sent_at
+                    if not self.waiting:  # wake the tick loop once, not once per robot
+                        self.all_cmds_at = now
+                        self.cv.notify_all()
+                else:
+                    self._spurious(cmd.tick, rid)
+
+    def _spurious(self, tick: int, rid: int) -> None:
+        """A second answer for (tick, rid): the first one answered the original frame, so
+        the re-send was spurious and the first answer's round trip is a valid sample (the
+        stall of a TCP link is sampled; the estimate grows and spurious re-sends stop)."""
+        rtt = self.unsampled.pop((tick, rid), None)
+        if rtt is not None:
+            self._rtt(tick, rtt)
+
+    def _rtt(self, tick: int, rtt: float) -> None:
+        self.tick_rtt[tick] = max(rtt, self.tick_rtt.get(tick, 0.0))
+        self.rtt_cmd.min_rtt = min(self.rtt_cmd.min_rtt, rtt)  # per robot: the spurious-re-send test
 
     def on_ack(self, key: str, ack: CoordAck) -> None:
         with self.cv:
-            if ack.tick == self.tick:
+            if ack.tick == self.tick and self.ack is None:
                 self.ack = ack
+                if not self.ack_resent:  # an ack ahead of the last command: the coordinator kept up
+                    self.rtt_ack.sample(0.0 if self.all_cmds_at is None else time.monotonic() - self.all_cmds_at)
                 self.cv.notify_all()
 
     def on_task(self, key: str, task: Task) -> None:
@@ -202,6 +246,13 @@ class WorldNode:
                 self.cmds = {}
                 self.ack = None
                 self.waiting = set(self.alive)
+                self.resent = {}
+                for key in [key for key in self.unsampled if key[0] < t - 2]:
+                    del self.unsampled[key]
+                for tk in sorted(tk for tk in self.tick_rtt if tk < t):
+                    self.rtt_cmd.sample(self.tick_rtt.pop(tk))
+                self.all_cmds_at = None if self.waiting else time.monotonic()
+                self.ack_resent = False
                 for rid in list(self.gone):
                     self.world.fail(rid)
                     self.gone.discard(rid)
@@ -209,6 +260,8 @@ class WorldNode:
             frames = self.world.frames()
             clock = Clock(tick=t, time=self.world.time, dt=dt, live=live, realtime=realtime)
             sent = {rid: _with_seq(frames[rid], self.task_seq.get(rid, 0)) for rid in live if rid in frames}
+            with self.cv:
+                self.sent_at = time.monotonic()
             self.bus.put(self.k.clock(), clock)
             for rid, f in sent.items():
                 self.bus.put(self.k.sense(rid), f)
@@ -221,8 +274,12 @@ class WorldNode:
                 cmds = dict(sorted(self.cmds.items()))  # arrival order must not matter
                 ack = self.ack
                 missing = [r for r in self.alive if r not in cmds]
-            if not realtime:
+            if not realtime and missing:  # lockstep timeouts: counted per tick and per robot
                 self.stats["missed_cmds"] += len(missing)
+                self.stats["missed_ticks"] += 1
+                by = self.stats["missed_by_robot"]
+                for rid in missing:
+                    by[str(rid)] = by.get(str(rid), 0) + 1
             if self.expect_coordinator:
                 if ack is None:
                     self.stats["missed_acks"] += 1
@@ -243,6 +300,7 @@ class WorldNode:
                     "max_ticks": max_ticks, **self.judge.headline(metrics)}), reliable=False)
             self.viz.tick(self.world, frames, self._coord_data(), metrics)
         self.finished = True
+        self.stats["rtt_cmd"], self.stats["rtt_ack"] = self.rtt_cmd.snapshot(), self.rtt_ack.snapshot()
         coord = self._coord_data()
         coord["summary"] = self.final_summary()
         final = self.judge.final(self.world, coord)
@@ -250,16 +308,23 @@ class WorldNode:
         return final
 
     def _wait_tick(self, timeout: float, resend: Any) -> None:
-        """Wait for every command (and the ack); re-publish to the silent every timeout/5.
+        """Wait for every command (and the ack), re-sending on a timer scaled to the round trip.
 
-        Over a lossy link a frame, a command or an ack can be lost; re-sending the clock
-        and the frames makes agents re-send their cached command and observation and the
-        coordinator its cached ack, so a loss costs timeout/5 instead of a whole tick.
+        Over a lossy link a frame, a command, an observation, a task or an ack can be lost.
+        After ``rtt_cmd.rto`` without a robot's command the world re-sends the clock and that
+        robot's frame (the agent answers a repeated frame with its cached command and
+        observation, the coordinator a repeated clock with its cached ack or the tasks a
+        silent robot has not confirmed); after ``rtt_ack.rto`` with every command in but no
+        ack, it re-sends the clock and every frame (an observation was lost on the way to the
+        coordinator). Each re-send stretches the next wait by 1.25 (a gentler back-off than
+        RFC 6298's doubling: loss here is not congestion), so a loss costs about one round
+        trip, a slow peer is not flooded, and a tick is given up only after ``timeout``.
+        Re-sends are idempotent, so the result does not depend on them.
         """
         start = time.monotonic()
         deadline = start + timeout
-        period = max(0.05, timeout / 5)
-        next_resend = start + period
+        next_cmd, next_ack = start + self.rtt_cmd.rto, None
+        b_cmd = b_ack = 1.0
         with self.cv:
             while not self.stop:
                 cmds_ok = not self.waiting
@@ -269,23 +334,47 @@ class WorldNode:
                 now = time.monotonic()
                 if now >= deadline:
                     return
-                if now >= next_resend:
-                    next_resend = now + period
+                if not cmds_ok:
+                    due = next_cmd
+                else:
+                    if next_ack is None:
+                        next_ack = (self.all_cmds_at or now) + self.rtt_ack.rto
+                    due = next_ack
+                if now >= due:
+                    if not cmds_ok:
+                        b_cmd = min(b_cmd * 1.25, 8.0)
+                        next_cmd = now + self.rtt_cmd.rto * b_cmd
+                    else:  # the repair of a lost observation takes a round trip
+                        b_ack = min(b_ack * 1.25, 8.0)
+                        next_ack = now + max(self.rtt_cmd.rto, self.rtt_ack.rto) * b_ack
                     self.cv.release()
                     try:
                         resend()
                     finally:
                         self.cv.acquire()
                     continue
-                self.cv.wait(min(deadline, next_resend) - now)
+                self.cv.wait(min(deadline, due) - now)
 
     def _resend(self, clock: Clock, sent: dict[int, Any]) -> None:
         with self.cv:
-            silent = [r for r in self.waiting if r in sent]
-            need_ack = self.expect_coordinator and self.ack is None
-        self.stats["resends"] = self.stats.get("resends", 0) + 1
-        if need_ack or silent:
-            self.bus.put(self.k.clock(), clock)
+            silent = sorted(r for r in self.waiting if r in sent)
+            need_ack = self.expect_coordinator and self.ack is None and self.coord_alive
+            if not silent and need_ack:
+                # every command is in but the ack is not: an observation (or the ack) was
+                # lost; the world cannot tell whose, so every robot re-sends its answer
+                silent = sorted(r for r in sent if r in self.alive)
+                self.ack_resent = True
+                # their next answers are answers to this re-send: nothing left to learn
+                for key in [key for key in self.unsampled if key[0] == clock.tick]:
+                    del self.unsampled[key]
+            now = time.monotonic()
+            for rid in silent:
+                self.resent.setdefault(rid, now)
+        if not silent and not need_ack:
+            return
+        self.stats["resends"] += 1
+        self.stats["resent_frames"] += len(silent)
+        self.bus.put(self.k.clock(), clock)
         for rid in silent:
             self.bus.put(self.k.sense(rid), sent[rid])
 
@@ -388,6 +477,7 @@ def main(argv: list[str] | None = None) -> int:
             result = {"ok": False, "reason": "startup timeout" if not stop else "stopped"}
         else:
             t1 = time.monotonic()
+            first_tick_unix = time.time()  # the launcher's start-up figure ends here
             result = node.run()
             wall = time.monotonic() - t1
             result.setdefault("ok", True)
@@ -395,7 +485,8 @@ def main(argv: list[str] | None = None) -> int:
             result["runtime"] = {**node.stats, "bad_samples": bus.bad.snapshot(),
                                  "bad_samples_total": bus.bad.total}
             result["timing"] = {"startup_s": round(startup_s, 3), "wall_s": round(wall, 3),
-                                "ticks_per_s": round(node.world.tick / wall, 2) if wall > 0 else 0.0}
+                                "ticks_per_s": round(node.world.tick / wall, 2) if wall > 0 else 0.0,
+                                "first_tick_unix": round(first_tick_unix, 3)}
             result["mission_done"] = node.done
         result["run_id"] = args.run
         result["scenario"] = scenario

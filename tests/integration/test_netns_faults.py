@@ -1,8 +1,10 @@
 """Network faults on one host: the in-process switch on the agents' links (``--net-fault``).
 
-Loss here is datagram loss (a sensor frame or a command simply vanishes), harsher than a
-lossy TCP link, so the lockstep protocol has to time out and recover. The namespace tests
-(test_netns_multihost.py) hurt real links between emulated hosts.
+Loss here is datagram loss (a sensor frame, a command, an observation or a task simply
+vanishes), harsher than a lossy TCP link, where Zenoh's reliable channel loses nothing and a
+lost segment is a stall: the lockstep protocol has to notice and re-send (world_server/node.py,
+swarm_runtime/rto.py). The namespace tests (test_netns_multihost.py) hurt real TCP links
+between emulated hosts.
 """
 
 from __future__ import annotations
@@ -13,11 +15,14 @@ from pathlib import Path
 
 import pytest
 
+from swarm_msgs import Keys
+from swarm_runtime.netem import _unit
+
 pytestmark = pytest.mark.timeout(300)
 
 
-def run(procs, tmp: Path, run_id: str, *args: str) -> tuple[int, dict, str]:
-    p = procs.swarm("run", "disperse", "--out", str(tmp), "--run-id", run_id, "--quiet", "--no-record", *args)
+def run(procs, tmp: Path, run_id: str, *args: str, scenario: str = "disperse") -> tuple[int, dict, str]:
+    p = procs.swarm("run", scenario, "--out", str(tmp), "--run-id", run_id, "--quiet", "--no-record", *args)
     try:
         _, err = p.communicate(timeout=240)
     except subprocess.TimeoutExpired:
@@ -26,19 +31,35 @@ def run(procs, tmp: Path, run_id: str, *args: str) -> tuple[int, dict, str]:
     return p.returncode, json.loads((tmp / run_id / "result.json").read_text()), err.decode()
 
 
-def test_loss_and_delay_on_agent_links_still_terminate(procs, tmp_path):
-    code, res, err = run(procs, tmp_path, "lossy", "--robots", "4", "--max-ticks", "40",
-                         "--net-fault", "loss=0.1,delay=0.1,jitter=0.02,seed=1",
-                         "--set", "run.lockstep_timeout=0.6")
-    assert code == 0, err
-    assert res["ok"] is True and res["metrics"]["tick"] == 40
-    assert res["metrics"]["failed"] == 0
+def seed_losing_first(key: str, loss: float) -> int:
+    """A fault seed whose draw drops the first incoming message on ``key`` (see netem._unit)."""
+    return next(s for s in range(1, 10_000) if _unit(s, "in:" + key, 0, "loss") < loss)
+
+
+def test_datagram_loss_is_repaired_and_changes_nothing(procs, tmp_path):
+    """10 % datagram loss and 100 ± 20 ms on every agent message: the world re-sends clock
+    and frames on its round-trip timer, agents re-send cached answers, the coordinator
+    re-sends the lost task; no tick times out, so the run equals the fault-free one."""
+    common = ["--robots", "6", "--max-ticks", "12", "--set", "run.lockstep_timeout=10"]
+    # the coverage mission sends its first task (robot 0, tick 2): this seed loses it
+    seed = seed_losing_first(Keys("lossy").task(0), 0.1)
+    code, res, err = run(procs, tmp_path, "lossy", *common, "--net-fault",
+                         f"loss=0.1,delay=0.1,jitter=0.02,seed={seed}", scenario="coverage-quick")
+    assert code in (0, 1), err  # 1: the mission is not finished after 12 ticks
+    code0, ref, err0 = run(procs, tmp_path, "clean", *common, scenario="coverage-quick")
+    assert code0 == code, err0
     rt = res["runtime"]
-    # 10 % of frames and of commands were lost: the world re-sent clock and frames to the
-    # silent robots, they re-sent their cached commands, and no tick had to time out
-    assert rt["resends"] > 0, rt
-    assert rt["missed_cmds"] == 0, rt
-    print("in-process loss:", rt, res["timing"])
+    print("in-process loss:", {k: rt[k] for k in ("missed_cmds", "missed_acks", "late_cmds", "resends",
+                                                   "resent_frames", "rtt_cmd", "rtt_ack")},
+          "resent tasks", res["coordinator"]["resent_tasks"], res["timing"])
+    assert res["metrics"]["tick"] == ref["metrics"]["tick"] == 12
+    assert rt["missed_cmds"] == 0 and rt["missed_acks"] == 0 and res["metrics"]["failed"] == 0
+    assert rt["resends"] > 0 and rt["resent_frames"] > 0  # losses happened and were repaired
+    assert res["coordinator"]["resent_tasks"] >= 1 and ref["coordinator"]["resent_tasks"] == 0
+    # every agent message waited 80..120 ms each way: a round trip of about 200 ms was measured
+    assert 0.15 <= rt["rtt_cmd"]["srtt_ms"] / 1000 <= 0.6, rt["rtt_cmd"]
+    assert res["state_digest"] == ref["state_digest"]
+    assert ref["runtime"]["resends"] == 0
 
 
 def test_partition_that_heals_counts_missed_ticks(procs, tmp_path):

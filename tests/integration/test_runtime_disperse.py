@@ -54,8 +54,16 @@ def test_disperse_20_agents_200_ticks(procs, tmp_path):
     assert res["runtime"]["missed_cmds"] == 0 and res["runtime"]["late_cmds"] == 0
     assert res["processes"]["count"] == 22  # router + world + 20 agents
     assert res["processes"]["errors"] == {}
-    # robots spread out: far fewer neighbours than in the initial cluster
-    assert res["metrics"]["share_le_k"] > 0.5
+    # robots spread out: far fewer neighbours than in the initial cluster, which the pure
+    # world rebuilds from the saved scenario (same seed, same placement)
+    from world_server.node import build_world
+
+    from swarm_runtime.scenario import load_scenario as _load
+
+    world0, _ = build_world(_load(str(tmp_path / "disp20" / "scenario.toml")))
+    initial = [len(f.neighbours) for f in world0.frames().values() if f.deployed]
+    assert res["metrics"]["mean_neighbours"] < 0.5 * (sum(initial) / len(initial)), (res["metrics"], initial)
+    assert res["metrics"]["share_le_k"] > max(0.2, sum(c <= 3 for c in initial) / len(initial))
     # the resolved scenario is saved next to the result and reloads
     from swarm_runtime.scenario import load_scenario
 

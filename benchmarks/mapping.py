@@ -9,7 +9,8 @@ Runs the mapping mission in-process (:mod:`swarm_runtime.inproc`) on
 * two more maps with other hole counts, with the mapping-simple settings: "open-rect"
   (0 holes) and "structured" (4 holes),
 
-and prints per run: the §4.2.3 estimate n ≈ W + βL, robots used, APGVG cycles,
+the two small rooms of the tests, ``mapping-quick`` (18 robots, 3.6 m × 3 m, one hole) and
+``mapping-loop`` (28 robots, 5 m × 4.5 m, one hole), and prints per run: the §4.2.3 estimate n ≈ W + βL, robots used, APGVG cycles,
 deployments, kept robots, β0/β1 of the Rips sub-complex induced by the kept robots at their
 true positions vs the number of holes of the free space, the largest distance of a kept
 robot to the true medial axis (in r_v), ticks and wall time.
@@ -19,8 +20,8 @@ descriptions in :mod:`swarm_maps.catalogue` and the scenario files; "simple-entr
 15 m × 12 m room with three rectangular obstacles and a door at the top, "office" a
 30 m × 16 m floor with ten rooms, doors and a corridor loop round two blocks.
 
-Usage: ``python benchmarks/mapping.py [--only mapping-simple|mapping-office|open-rect|structured]
-[--max-ticks N] [--seed S] [--progress N]`` (``--progress``: a line on stderr every N ticks, to
+Usage: ``python benchmarks/mapping.py [--only mapping-quick|mapping-loop|mapping-simple|mapping-office|open-rect|structured]
+[--max-ticks N] [--seed S | --seeds 1,2,3] [--progress N]`` (``--progress``: a line on stderr every N ticks, to
 measure ticks/s of a long run).
 """
 
@@ -38,6 +39,8 @@ DISSERTATION = {
     "mapping-office": "270 robots, 3 cycles, 535 deployments",
 }
 RUNS = [
+    ("mapping-quick", {}),
+    ("mapping-loop", {}),
     ("mapping-simple", {}),
     ("mapping-office", {}),
     ("mapping-simple", {"map.name": "open-rect", "robots.count": 60}),
@@ -107,6 +110,9 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
     st = run.world.state()
     xy = {int(i): np.asarray(p) for i, p in zip(st["ids"], st["xy"])}
     topo = kept_topology(run.map, xy, summary["kept"], float(sc["sensing"]["r_v"]))
+    from world_server.truth.hexpack import hex_packing_count
+
+    topo["hex"] = int(hex_packing_count(run.map.area, float(sc["sensing"]["r_v"])))
     return {
         "scenario": name if not overrides else f"{name} ({overrides.get('map.name')})",
         "map": run.map.name, "holes": run.map.n_holes, "estimate": est.n,
@@ -122,21 +128,23 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--only", help="run only this scenario name or map name")
     p.add_argument("--max-ticks", type=int, default=None)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seeds", default="", help="comma-separated seeds (overrides --seed)")
     p.add_argument("--progress", type=int, default=0, help="print a progress line every N ticks (stderr)")
     args = p.parse_args(argv)
     register()
-    header = ("scenario", "holes", "W+βL", "robots", "used", "cycles", "deploy", "kept", "β0", "β1",
+    header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept", "β0", "β1",
               "axis/r_v", "done", "ticks", "wall s", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
         if args.only and args.only != (ov.get("map.name") or name):
             continue
-        r = run_one(name, ov, args.max_ticks, args.seed, args.progress)
-        print(" | ".join(str(x) for x in (
-            r["scenario"], r["holes"], f"{r['estimate']:.0f}", r["robots"], r["used"], r["cycles"],
-            r["deployments"], r["kept"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],
-            r["ticks"], f"{r['wall_s']:.0f}", DISSERTATION.get(name, "-") if not ov else "-")))
-        sys.stdout.flush()
+        for seed in ([int(x) for x in args.seeds.split(",")] if args.seeds else [args.seed]):
+            r = run_one(name, ov, args.max_ticks, seed, args.progress)
+            print(" | ".join(str(x) for x in (
+                r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
+                r["deployments"], r["kept"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],
+                r["ticks"], f"{r['wall_s']:.0f}", DISSERTATION.get(name, "-") if not ov else "-")))
+            sys.stdout.flush()
     return 0
 
 

@@ -39,6 +39,7 @@ from coordinator.coverage.placement import apex_placement
 from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
+from coordinator.mapping.retract import release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
 from coordinator.mission import MissionOutput
@@ -59,7 +60,9 @@ class MappingMission(CoverageMission):
     cycle closes),
     ``home_tol`` (rad, 0.1: a test-driven frontier robot that lost one of its old
     neighbours, or whose bearings to them are off by more (RMS), homes back onto them), ``max_failures`` (failed trips before a free robot is given
-    up, 3), ``follow_speed``.
+    up, 3), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
+    keeps the swarm complex's β0 and β1, and the finished map is thinned by the Fig 4.6
+    test, :mod:`coordinator.mapping.retract`; 0: Λ exactly as Algorithm 6 computes it).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -76,6 +79,9 @@ class MappingMission(CoverageMission):
         self.close_home: dict[int, dict[int, float]] = {}
         self.close_testing_last: list[tuple[int, HalfEdge]] = []
         self.home_tol = float(m.get("home_tol", 0.1))
+        self.retract = bool(m.get("retract", 1))
+        self.g_all: dict[int, float] = {}
+        self.tips: set[int] = set()
         self.stage = 1
         self.stage_set: set[int] | None = None  # None: the first cycle uses every robot
         self.old_frontier_edges: set[frozenset[int]] = set()
@@ -271,9 +277,15 @@ class MappingMission(CoverageMission):
         for h in sides:
             if h.key in self.close_tested:
                 continue
-            v = h.i if h.i not in movers else h.j
-            if v not in movers and v in self.deployed:
-                movers[v] = h
+            # one robot per side; no two neighbours in one round, and each mover keeps two
+            # standing neighbours to home back on (one bearing does not fix a place: a robot
+            # of mapping-quick seed 4 came back 0.5 m off and the map fell apart)
+            for v in (h.i, h.j):
+                nbrs = set(bearings.get(v, {}))
+                if (v in self.deployed and v not in movers and not nbrs & set(movers)
+                        and len(nbrs - set(movers)) >= 2):
+                    movers[v] = h
+                    break
         if not self.close_test_dist or not movers:
             self._close(tick, out)
             return
@@ -341,8 +353,17 @@ class MappingMission(CoverageMission):
         joins = self._join_map(whole, set(res.frontier), res.gvg.wavefront.g)
         for r in joins:
             self.kept.setdefault(r, (cycle, "link"))
+        self.g_all.update({r: float(x) for r, x in res.gvg.wavefront.g.items()})
+        self.tips |= {r for r in res.gvg.vertices if res.gvg.wavefront.g.get(r) == 0.0}
         leftover = {r for r in self.free if r not in adj}
-        self.free = {r for r in (set(res.free) | leftover) - joins if self.failures[r] < self.max_failures}
+        free = (set(res.free) | leftover) - joins
+        if self.retract:
+            free, needed = release_free(self._graph(whole), set(self.kept) | set(res.frontier), free, self.g_all)
+            if needed:
+                logger.info("cycle %d: %d free robots kept to keep the map's topology: %s", cycle, len(needed), sorted(needed))
+            for r in needed:
+                self.kept[r] = (cycle, "link")
+        self.free = {r for r in free if self.failures[r] < self.max_failures}
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
         stage_count = len(adj) if self.stage_set is not None else len(self.deployed)
         self.history.append({
@@ -365,6 +386,14 @@ class MappingMission(CoverageMission):
         if finished(res.frontier, self.free) or placed == 0:
             for r in res.frontier:
                 self.kept.setdefault(r, (cycle, "frontier"))
+            if self.retract:
+                thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.tips)
+                dropped = set(self.kept) - thin
+                if dropped:
+                    logger.info("final map thinned by %d robots: %s", len(dropped), sorted(dropped))
+                for r in dropped:
+                    del self.kept[r]
+                self.free |= dropped
             self.final = True
             self.done = True
             self._goto_phase("final")
@@ -372,6 +401,15 @@ class MappingMission(CoverageMission):
             self._goto_phase("settle")
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
         out.publish["apgvg"] = self._apgvg_blob()
+
+    @staticmethod
+    def _graph(whole: Mapping[int, set[int]]) -> Any:
+        import networkx as nx
+
+        graph = nx.Graph()
+        graph.add_nodes_from(whole)
+        graph.add_edges_from((a, b) for a, nb in whole.items() for b in nb if b in whole)
+        return graph
 
     def _join_map(self, whole: Mapping[int, set[int]], frontier: set[int], g: Mapping[int, float]) -> set[int]:
         """Robots that must stay so that the map (kept robots and 𝒦) is one piece.

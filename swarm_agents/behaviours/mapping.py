@@ -35,7 +35,8 @@ class MappingBehaviour(CoverageBehaviour):
     """Coverage primitives plus ``follow`` (see the module docstring).
 
     Extra mission parameters: ``follow_speed`` (m/s, default: the robot's max speed),
-    ``follow_timeout`` (s, 240).
+    ``follow_timeout`` (s, 240), ``detour_time`` (s, 1.5: how long a detour round a robot in
+    the way is kept, rule 5 of :func:`~swarm_agents.controllers.chain_follow.chain_follow`).
     """
 
     def __init__(self, robot_id: int, config: Mapping[str, Any], rng: np.random.Generator) -> None:
@@ -43,11 +44,15 @@ class MappingBehaviour(CoverageBehaviour):
         m = dict(config.get("mission", {}) or {})
         self.follow_speed = float(m.get("follow_speed", self.max_speed))
         self.follow_timeout = float(m.get("follow_timeout", 240.0))
+        self.detour_time = float(m.get("detour_time", 1.5))
+        self.dt_last = 0.1
         self._reset_follow()
 
     def _reset_follow(self) -> None:
         self.chain_index = 0
         self.seen_odo = (0.0, 0.0)  # odometry where a chain robot was last in sight
+        self.detour: tuple[int, int] | None = None  # rule 5 of chain_follow, kept a moment
+        self.detour_left = 0.0
 
     def on_task(self, task: Task) -> None:
         super().on_task(task)
@@ -58,6 +63,7 @@ class MappingBehaviour(CoverageBehaviour):
         if task is None or task.kind != "follow" or not frame.deployed:
             return super().step(frame, dt)
         bearings = self._filter(frame)
+        self.dt_last = dt
         v = (0.0, 0.0)
         if self.status not in ("arrived", "stuck"):
             self.t_task += dt
@@ -83,8 +89,14 @@ class MappingBehaviour(CoverageBehaviour):
             return self._finish("stuck")
         speed = min(self.max_speed, float(task.params.get("speed", self.follow_speed)))
         orbit = -1 if task.params.get("orbit", 1.0) < 0 else 1
-        s = chain_follow(bearings, chain, self.chain_index, touch, speed, orbit)
+        s = chain_follow(bearings, chain, self.chain_index, touch, speed, orbit,
+                         self.detour if self.detour_left > 0.0 else None)
         self.chain_index = s.index
+        if s.detour is not None and s.detour != self.detour:
+            self.detour, self.detour_left = s.detour, self.detour_time
+        self.detour_left -= self.dt_last
+        if self.detour_left <= 0.0:
+            self.detour = None
         if s.at_end:
             return self._finish("arrived")
         if not s.lost:

@@ -16,12 +16,19 @@ Bearing-only rules, per tick:
 2. **Pass beside.** Touching the target robot (its bearing lies in an active touch
    sector) means the next chain robot is still out of sight, typically because the chain
    bends round an obstacle corner at the target: orbit the target (move tangentially,
-   counter-clockwise by default) until the next one comes into view.
+   counter-clockwise by default) until the next one comes into view. When another robot
+   lies in the same touch sector, either may be the one touched (a sector has no range):
+   the robot then heads on and rule 5 handles a contact with the other one.
 3. **End.** Touching the last chain robot ends the follow (``at_end``). Callers usually
    stop earlier, when enough references of the destination are in sight for homing.
 4. **Lost.** No chain robot at or beyond the current target in sight: ``lost`` is set and
    the velocity is zero; the behaviour drives back along its odometry (as §3.3.2 prescribes
    for a lost single visual link) until a chain robot is in sight again.
+5. **Detour.** Wedged (the slid velocity is below a third of the speed) against a robot that
+   is not the target, e.g. one parked in the gap between an obstacle corner and the chain:
+   orbit that robot on the side that leaves the most speed after sliding (``detour`` =
+   (robot, ±1) in the result). The caller keeps the detour for a moment (passes it back
+   in), since on leaving the contact the direct heading would lead back into the wedge.
 
 Other touched robots and obstacles are slid along (velocity projection, Fig 3.9b).
 """
@@ -58,6 +65,7 @@ class ChainStep:
     index: int
     lost: bool = False
     at_end: bool = False
+    detour: tuple[int, int] | None = None
 
 
 def _sector(bearing: float, n: int) -> int:
@@ -95,6 +103,7 @@ def chain_follow(
     touch: Sequence[bool] = (),
     speed: float = 0.3,
     orbit: int = 1,
+    detour: tuple[int, int] | None = None,
 ) -> ChainStep:
     """Velocity that moves the robot along ``chain`` (see the module docstring).
 
@@ -112,6 +121,9 @@ def chain_follow(
         Travel speed (m/s).
     orbit : int
         +1 to pass a touched target counter-clockwise, −1 clockwise.
+    detour : tuple[int, int], optional
+        (robot, sign) of a detour started earlier (rule 5): orbit that robot in that sense
+        while it is in sight.
 
     Returns
     -------
@@ -135,8 +147,28 @@ def chain_follow(
     if target in robots:
         if index == len(chain) - 1:
             return ChainStep(0.0, 0.0, index, at_end=True)
-        beta = beta + orbit * math.pi / 2.0  # pass beside the target
-    v = (speed * math.cos(beta), speed * math.sin(beta))
-    blocking = walls + [b for rid, b in robots.items() if rid != target]
-    v = slide_velocity(v, blocking)
+        n = len(touch)
+        if not any(_sector(b, n) == _sector(beta, n) for r, b in robots.items() if r != target):
+            beta = beta + orbit * math.pi / 2.0  # pass beside the target
+        # else another robot shares the target's touched sector: it may be the one touched
+    if detour is not None and detour[0] in bearings and detour[0] != target:
+        beta = bearings[detour[0]] + detour[1] * math.pi / 2.0
+        v = slide_velocity((speed * math.cos(beta), speed * math.sin(beta)),
+                           walls + [b for rid, b in robots.items() if rid not in (target, detour[0])])
+        return ChainStep(v[0], v[1], index, detour=detour)
+    blockers = {rid: b for rid, b in robots.items() if rid != target}
+    v = slide_velocity((speed * math.cos(beta), speed * math.sin(beta)), walls + list(blockers.values()))
+    if math.hypot(*v) < speed / 3.0 and blockers:
+        rid = min(blockers, key=lambda r: (abs(math.remainder(blockers[r] - beta, 2.0 * math.pi)), r))
+        others = walls + [b for r, b in blockers.items() if r != rid]
+        best: tuple[float, float, int, tuple[float, float]] | None = None
+        for sign in (1, -1):
+            d = blockers[rid] + sign * math.pi / 2.0
+            u = slide_velocity((speed * math.cos(d), speed * math.sin(d)), others)
+            score = (math.hypot(*u), -abs(math.remainder(d - beta, 2.0 * math.pi)), sign, u)
+            if best is None or score[:2] > best[:2]:
+                best = score
+        assert best is not None
+        if best[0] > math.hypot(*v):
+            return ChainStep(best[3][0], best[3][1], index, detour=(rid, best[2]))
     return ChainStep(v[0], v[1], index)

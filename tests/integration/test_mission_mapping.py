@@ -15,7 +15,7 @@ import pytest
 from tests.conftest import pids_in_session
 
 
-@pytest.mark.slow  # not yet reliable: seed 1 ends with kept β1 = 2 (see the helper report)
+@pytest.mark.slow  # not yet reliable: 4 of seeds 1..6 pass in-process (seed 1 does; helper report mapping2)
 @pytest.mark.timeout(900)
 def test_mapping_quick_builds_a_gvg_with_the_right_topology(procs, tmp_path):
     p = procs.swarm("run", "mapping-quick", "--out", str(tmp_path), "--run-id", "mq", "--quiet")

@@ -59,12 +59,15 @@ def _cpu_s(pid: int) -> float:
     return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def bench(n: int, ticks: int, express: bool) -> dict[str, float]:
+def bench(n: int, ticks: int, express: bool, unix: bool = False) -> dict[str, float]:
     import zenoh
 
-    with socket.socket() as sk:
-        sk.bind(("127.0.0.1", 0))
-        endpoint = f"tcp/127.0.0.1:{sk.getsockname()[1]}"
+    if unix:
+        endpoint = f"unixsock-stream//tmp/swarm-floor-{os.getpid()}.sock"
+    else:
+        with socket.socket() as sk:
+            sk.bind(("127.0.0.1", 0))
+            endpoint = f"tcp/127.0.0.1:{sk.getsockname()[1]}"
     me = [sys.executable, os.path.abspath(__file__)]
     procs = [subprocess.Popen(me + ["--role", "router", "--endpoint", endpoint])]
     try:
@@ -120,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--robots", type=int, nargs="+", default=[50, 300])
     ap.add_argument("--ticks", type=int, default=1000)
     ap.add_argument("--express", action="store_true", help="unbatched puts")
+    ap.add_argument("--unix", action="store_true", help="Unix-domain stream sockets instead of TCP loopback")
     ap.add_argument("--role", default="bench", choices=["bench", "router", "echo"], help=argparse.SUPPRESS)
     ap.add_argument("--endpoint", default="", help=argparse.SUPPRESS)
     ap.add_argument("--id", type=int, default=0, help=argparse.SUPPRESS)
@@ -134,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"machine: {os.cpu_count()} cores; bare Zenoh lockstep, one 200-byte message each way per robot per tick")
     print(f"{'N':>5} {'ticks/s':>9} {'echo us/robot/tick':>19} {'router us/tick':>15} {'world us/tick':>14}")
     for n in args.robots:
-        r = bench(n, args.ticks, args.express)
+        r = bench(n, args.ticks, args.express, args.unix)
         print(f"{n:>5} {r['ticks_per_s']:>9.1f} {r['echo_us_per_robot_tick']:>19.0f} "
               f"{r['router_us_per_tick']:>15.0f} {r['world_us_per_tick']:>14.0f}", flush=True)
     return 0

@@ -7,15 +7,19 @@ triangular lattice of spacing 0.8 m around the map centre (each sees about 6–1
 within r_v = 1 m, a coverage-like density), with random headings, and get random velocity
 commands every tick. Sensing includes bearing noise and touch, and in the second row of each
 size ~2 300 landmarks (free points with dispersion δ = r/√3 plus obstacle corners).
-Columns: "physics" is ``World.step`` (commands, pymunk substeps, tunnelling guard);
-"geometry" is ``World.detections`` (contacts, k-d-tree pairs, lines of sight, bearings, noise,
-touch, landmarks — all as arrays); "packing" turns them into one ``Reading`` per robot (Python
-lists of (id, bearing)); "phys+sens" is their sum, the per-tick cost of the world; "frames" is
-``World.frames`` from the same detections (``SensorFrame`` messages for the wire; the nodes use
-this instead of "packing"). Figures are
-medians over the timed ticks. The machine is shared, so also look at "cpu" and "best".
+Columns (CPU time of this process, ``time.process_time``; the machine is shared, so CPU time
+is the figure, wall time is shown too): "physics" is ``World.step`` (commands, pymunk
+substeps, tunnelling guard); "sensing" is ``World.detections`` (contacts, k-d-tree pairs,
+lines of sight, bearings, noise, touch, landmarks — all as arrays); "packing" turns them into
+one ``Reading`` per robot (Python lists of (id, bearing)); "phys+sens" is the CPU time of the
+three together, the per-tick cost of the world; "mean" is its mean (it includes the rare
+full garbage collections that the median hides); "wall" is the wall-clock time of the same
+span; "frames" is ``World.frames`` from the same detections (``SensorFrame`` messages for the
+wire; the nodes use this instead of "packing"; building and freeing them: otherwise the
+previous tick's frames would be freed inside "physics"). Figures are medians over the timed
+ticks, then the median over ``--repeat`` fresh runs.
 
-Run: ``python benchmarks/world.py [--ticks 100]``.
+Run: ``python benchmarks/world.py [--ticks 100] [--repeat 3]``.
 """
 
 from __future__ import annotations
@@ -60,28 +64,31 @@ def bench(n: int, ticks: int, world_map, landmarks) -> dict[str, float]:
     w = World(world_map, robot_ids=list(range(n)), sensing=SensingParams(), seed=1, landmarks=landmarks)
     for rid, p in zip(range(n), lattice_positions(w, n, rng)):
         w.physics.place(rid, (float(p[0]), float(p[1])))
-    phys, geom, pack, frames, cpu = [], [], [], [], []
+    cpu = time.process_time
+    phys, geom, pack, frames, total, wall = [], [], [], [], [], []
     for t in range(ticks + 5):
         cmd = rng.uniform(-0.3, 0.3, (n, 2))
         commands = {i: (float(cmd[i, 0]), float(cmd[i, 1])) for i in range(n)}
-        c0 = time.process_time()
-        t0 = time.perf_counter()
+        w0 = time.perf_counter()
+        c0 = cpu()
         w.step(commands)
-        t1 = time.perf_counter()
+        c1 = cpu()
         w.detections()
-        t2 = time.perf_counter()
+        c2 = cpu()
         w.readings()
-        t3 = time.perf_counter()
-        c1 = time.process_time()
+        c3 = cpu()
+        w1 = time.perf_counter()
         w._frames = None
         w.frames()
-        t4 = time.perf_counter()
+        w._frames = None  # freed here, not inside the next step
+        c4 = cpu()
         if t >= 5:
-            phys.append(t1 - t0)
-            geom.append(t2 - t1)
-            pack.append(t3 - t2)
-            frames.append(t4 - t3)
-            cpu.append(c1 - c0)
+            phys.append(c1 - c0)
+            geom.append(c2 - c1)
+            pack.append(c3 - c2)
+            frames.append(c4 - c3)
+            total.append(c3 - c0)
+            wall.append(w1 - w0)
     neigh = np.mean([len(f.neighbours) for f in w.frames().values()])
     lms = np.mean([len(f.landmarks) for f in w.frames().values()])
     med = statistics.median
@@ -89,36 +96,46 @@ def bench(n: int, ticks: int, world_map, landmarks) -> dict[str, float]:
         "physics_ms": 1e3 * med(phys),
         "geometry_ms": 1e3 * med(geom),
         "packing_ms": 1e3 * med(pack),
+        "total_ms": 1e3 * med(total),
+        "mean_ms": 1e3 * statistics.fmean(total),
+        "wall_ms": 1e3 * med(wall),
         "frames_ms": 1e3 * med(frames),
-        "cpu_ms": 1e3 * med(cpu),
-        "best_ms": 1e3 * min(a + b + c for a, b, c in zip(phys, geom, pack)),
         "neighbours": float(neigh),
         "landmarks": float(lms),
     }
 
 
+def bench_repeated(n: int, ticks: int, repeat: int, world_map, landmarks) -> dict[str, float]:
+    """Median over ``repeat`` fresh runs of every figure of :func:`bench`."""
+    runs = [bench(n, ticks, world_map, landmarks) for _ in range(repeat)]
+    return {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ticks", type=int, default=100)
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--sizes", type=int, nargs="*", default=[100, 300, 1000])
     ap.add_argument("--maps", nargs="*", default=list(MAPS))
+    ap.add_argument("--no-landmarks", action="store_true", help="skip the rows with landmarks")
     args = ap.parse_args(argv)
-    print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at start; times in ms, medians over "
-          f"{args.ticks} ticks; cpu = process CPU time of physics+sensing; best = fastest tick")
+    print(f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} at start; CPU ms per tick, medians over "
+          f"{args.ticks} ticks, median of {args.repeat} runs")
     for spec in args.maps:
         world_map = load_map(spec)
         landmarks = generate_landmarks(world_map, 1.0 / math.sqrt(3), np.random.default_rng(0))
         print(f"\nmap {spec}: {len(world_map.segments())} wall segments, {world_map.n_holes} obstacles, "
               f"{len(landmarks)} landmarks (dispersion {landmarks.dispersion:.3f} m)")
-        print(f"{'robots':>6} {'landmarks':>9} {'physics':>8} {'geometry':>8} {'packing':>8} {'phys+sens':>9} "
-              f"{'cpu':>6} {'best':>6} {'frames':>7} {'nb/robot':>8} {'lm/robot':>8}")
+        print(f"{'robots':>6} {'landmarks':>9} {'physics':>8} {'sensing':>8} {'packing':>8} {'phys+sens':>9} "
+              f"{'mean':>6} {'wall':>6} {'frames':>7} {'nb/robot':>8} {'lm/robot':>8}")
         for n in args.sizes:
-            for lm in (None, landmarks):
-                r = bench(n, args.ticks, world_map, lm)
-                total = r["physics_ms"] + r["geometry_ms"] + r["packing_ms"]
+            for lm in (None,) if args.no_landmarks else (None, landmarks):
+                r = bench_repeated(n, args.ticks, args.repeat, world_map, lm)
                 print(f"{n:>6} {'yes' if lm is not None else 'no':>9} {r['physics_ms']:>8.2f} "
-                      f"{r['geometry_ms']:>8.2f} {r['packing_ms']:>8.2f} {total:>9.2f} {r['cpu_ms']:>6.2f} "
-                      f"{r['best_ms']:>6.2f} {r['frames_ms']:>7.2f} {r['neighbours']:>8.1f} {r['landmarks']:>8.1f}")
+                      f"{r['geometry_ms']:>8.2f} {r['packing_ms']:>8.2f} {r['total_ms']:>9.2f} {r['mean_ms']:>6.2f} "
+                      f"{r['wall_ms']:>6.2f} {r['frames_ms']:>7.2f} {r['neighbours']:>8.1f} {r['landmarks']:>8.1f}",
+                      flush=True)
+    print(f"\nload average {os.getloadavg()[0]:.1f} at the end")
     return 0
 
 

@@ -123,27 +123,34 @@ class WallIndex:
         # sample spacing h/2 puts every wall point within h/4 of a sample, a sample within
         # h/√2 of its cell centre, and a query within h/√2 of its cell centre: 1.67 h < 2 h
         self._lb = np.maximum(edt - 2.0 * self._h, 0.0).astype(np.float32)
+        # flat float64 copy with a ring of zeros (points off the raster land on it), already
+        # scaled by (1 − 1e-6): float32 rounding must not raise the bound
+        padded = np.zeros((gh + 2, gw + 2))
+        padded[1:-1, 1:-1] = self._lb.astype(np.float64) * (1.0 - 1e-6)
+        self._lb_flat = padded.ravel()
+        self._lb_lo = np.array([self.x0 - self._h, self.y0 - self._h])
+        self._lb_max = np.array([gw + 1, gh + 1], dtype=np.int64)
 
     def clearance_lb(self, points: F) -> F:
         """A lower bound (m) on the distance from each of the (N, 2) ``points`` to any wall."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        gh, gw = self._lb.shape
-        ix = np.floor((pts[:, 0] - self.x0) / self._h).astype(np.int64)
-        iy = np.floor((pts[:, 1] - self.y0) / self._h).astype(np.int64)
-        inside = (ix >= 0) & (ix < gw) & (iy >= 0) & (iy < gh)
-        out = np.zeros(len(pts))
-        out[inside] = self._lb[iy[inside], ix[inside]]
-        return out * (1.0 - 1e-6)  # float32 rounding must not raise the bound
+        g = np.floor((pts - self._lb_lo) / self._h)
+        np.fmax(g, 0, out=g)  # fmax/fmin also send NaN to the zero ring
+        np.fmin(g, self._lb_max, out=g)
+        cell = g.astype(np.int64)
+        return self._lb_flat[cell[:, 1] * (self._lb_max[0] + 1) + cell[:, 0]]
 
     # ---------------------------------------------------------------- grid helpers
     def _cell_box(self, p: F, q: F, margin: float) -> tuple[I, I, I, I]:
-        lo = np.minimum(p, q) - margin
-        hi = np.maximum(p, q) + margin
-        cx0 = np.clip(np.floor((lo[:, 0] - self.x0) / self.cell), 0, self.nx - 1).astype(np.int64)
-        cy0 = np.clip(np.floor((lo[:, 1] - self.y0) / self.cell), 0, self.ny - 1).astype(np.int64)
-        cx1 = np.clip(np.floor((hi[:, 0] - self.x0) / self.cell), 0, self.nx - 1).astype(np.int64)
-        cy1 = np.clip(np.floor((hi[:, 1] - self.y0) / self.cell), 0, self.ny - 1).astype(np.int64)
-        return cx0, cy0, cx1, cy1
+        org = np.array([self.x0, self.y0])
+        top = np.array([self.nx - 1, self.ny - 1])
+        lo = np.floor((np.minimum(p, q) - margin - org) / self.cell)
+        hi = np.floor((np.maximum(p, q) + margin - org) / self.cell)
+        for b in (lo, hi):
+            np.maximum(b, 0, out=b)
+            np.minimum(b, top, out=b)
+        lo, hi = lo.astype(np.int64), hi.astype(np.int64)
+        return lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]
 
     def _cells_of(self, cx0: I, cy0: I, cx1: I, cy1: I) -> tuple[I, I]:
         """All (cell, owner) pairs of the boxes [cx0..cx1] × [cy0..cy1]."""
@@ -191,8 +198,8 @@ class WallIndex:
         out = np.zeros(len(p), dtype=bool)
         lp = self.clearance_lb(p) if lb_p is None else lb_p
         lq = self.clearance_lb(q) if lb_q is None else lb_q
-        length = np.hypot(q[:, 0] - p[:, 0], q[:, 1] - p[:, 1])
-        todo = np.flatnonzero(lp + lq <= length)
+        dx, dy = q[:, 0] - p[:, 0], q[:, 1] - p[:, 1]
+        todo = np.flatnonzero(lp + lq <= np.sqrt(dx * dx + dy * dy))  # a filter: exact test follows
         if len(todo) == 0:
             return out
         p, q = p[todo], q[todo]
@@ -220,14 +227,14 @@ class WallIndex:
         out[todo[qi[hit]]] = True
         return out
 
-    def near(self, points: F, radius: float) -> tuple[I, F, F]:
+    def near(self, points: F, radius: float, lb: F | None = None) -> tuple[I, F, F]:
         """Walls within ``radius`` of each point: (point index, distance, world angle to wall).
 
         One row per (point, wall piece) within reach; the angle points from the point to the
-        nearest point of that piece.
+        nearest point of that piece. ``lb``: the points' :meth:`clearance_lb`, if known.
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        todo = np.flatnonzero(self.clearance_lb(pts) <= radius)
+        todo = np.flatnonzero((self.clearance_lb(pts) if lb is None else lb) <= radius)
         qi, pi = self.candidates(pts[todo], pts[todo], margin=radius)
         if len(qi) == 0:
             return qi, np.zeros(0), np.zeros(0)
@@ -239,6 +246,6 @@ class WallIndex:
         t = np.clip(np.einsum("ij,ij->i", x - a, e) / np.where(ee > 0, ee, 1.0), 0.0, 1.0)
         c = a + e * t[:, None]
         v = c - x
-        dist = np.hypot(v[:, 0], v[:, 1])
+        dist = np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1])
         keep = dist <= radius
         return qi[keep], dist[keep], np.arctan2(v[keep, 1], v[keep, 0])

@@ -4,8 +4,9 @@ Each robot is a disc of radius ``robot_radius`` driven to the commanded velocity
 substep (kinematic-ish control of a holonomic robot, dissertation §5.1.1: "the robots are
 holonomic"). The velocity is not written directly: Chipmunk integrates positions *before* it
 solves contacts, so a written velocity would carry a robot into a wall. Instead each substep
-applies the force f = m (v_cmd − v) / h, which the velocity integration turns into v_cmd
-*before* the contact solver corrects it. Commands are in the robot's own frame (x forward)
+applies the force f = m v_cmd / h in a space with damping 0 (Chipmunk scales the previous
+velocity by damping^h = 0), so the velocity integration sets v = v_cmd *before* the contact
+solver corrects it. Commands are in the robot's own frame (x forward)
 and rotated by its hidden heading; their norm is clipped to ``max_speed``. A new command
 takes effect one substep (dt / substeps) after it is given.
 
@@ -55,7 +56,7 @@ __all__ = ["Physics"]
 
 logger = logging.getLogger(__name__)
 
-_FIELDS_GET = pb.BodyFields.BODY_ID | pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
+_FIELDS_GET = pb.BodyFields.BODY_ID | pb.BodyFields.POSITION
 _FIELDS_SET = pb.BodyFields.FORCE
 
 
@@ -110,7 +111,10 @@ class Physics:
         space = pymunk.Space()
         space.iterations = 10
         space.collision_slop = 0.02 * self.radius  # allowed overlap; the default 0.1 m is huge
-        space.damping = 1.0
+        space.damping = 0.0  # v = v_cmd after each velocity integration (see _write_forces)
+        # a spatial hash of cells ~ 10 radii: about half the cost of the default bounding-box
+        # tree, whose leaves are re-inserted whenever a velocity changes (every tick here)
+        space.use_spatial_hash(10 * self.radius, 10_000)
         for x1, y1, x2, y2 in world_map.segments():
             seg = pymunk.Segment(space.static_body, (float(x1), float(y1)), (float(x2), float(y2)), 0.0)
             seg.friction = 0.0
@@ -124,13 +128,15 @@ class Physics:
         self._in_space = np.zeros(0, dtype=bool)
         self._failed = np.zeros(0, dtype=bool)
         self._heading = np.zeros(0)
+        self._cos = self._sin = np.zeros(0)
         self._ids = np.zeros(0, dtype=np.int64)
         self._buf = pb.Buffer()
         self._vbuf = pb.Buffer()
         self._order_ids: NDArray[np.uint64] | None = None
         self._order_rows: NDArray[np.int64] = np.zeros(0, dtype=np.int64)
-        self._vel_now = np.zeros((0, 2))
+        self._order_ok = self._order_dst = np.zeros(0, dtype=np.int64)
         self._stale = True  # bodies changed since the last read (placed, parked, failed, added)
+        self._lb_xy: NDArray[np.float64] | None = None  # walls.clearance_lb(self._xy) while valid
 
     # ------------------------------------------------------------------ robots
     def add_robot(self, rid: int, xy: tuple[float, float], heading: float, deployed: bool = True) -> None:
@@ -147,6 +153,7 @@ class Physics:
         self._robots.append(_Robot(rid, body, float(heading)))
         self._cmd = np.vstack([self._cmd, np.zeros((1, 2))])
         self._xy = np.vstack([self._xy, np.asarray(xy, dtype=float).reshape(1, 2)])
+        self._lb_xy = None
         self._in_space = np.append(self._in_space, False)
         self._failed = np.append(self._failed, False)
         self._heading = np.append(self._heading, float(heading))
@@ -185,6 +192,7 @@ class Physics:
         r.body.velocity = (0.0, 0.0)
         self._xy[self._index[r.rid]] = xy
         self._stale = True
+        self._lb_xy = None
         if r.in_space:
             self.space.reindex_shapes_for_body(r.body)
         else:
@@ -227,17 +235,31 @@ class Physics:
 
         ``rids=None`` means every robot, in the order they were added.
         """
-        if rids is None:
-            rows = np.arange(len(self._robots))
-        else:
-            rows = np.array([self._index[int(r)] for r in rids], dtype=np.int64)
         v = np.array(vel, dtype=float).reshape(-1, 2)
-        v[~np.all(np.isfinite(v), axis=1)] = 0.0
-        speed = np.hypot(v[:, 0], v[:, 1])
-        over = speed > self.max_speed
-        v[over] *= (self.max_speed / speed[over])[:, None]
-        h = self._heading[rows]
-        c, s = np.cos(h), np.sin(h)
+        # a superset of the commands over the limit (and of the non-finite ones), then exact tests
+        with np.errstate(over="ignore", invalid="ignore"):  # huge or non-finite commands: handled below
+            near = np.flatnonzero(~(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] <= (self.max_speed * (1 - 1e-9)) ** 2))
+        if len(near):
+            bad = ~np.isfinite(v[near]).all(axis=1)
+            v[near[bad]] = 0.0
+            near = near[~bad]
+            speed = np.hypot(v[near, 0], v[near, 1])
+            fast = speed > self.max_speed
+            v[near[fast]] *= (self.max_speed / speed[fast])[:, None]
+        if len(self._cos) != len(self._heading):  # headings are fixed once a robot is added
+            self._cos, self._sin = np.cos(self._heading), np.sin(self._heading)
+        if rids is None:
+            c, s, failed, cmd = self._cos, self._sin, self._failed, self._cmd
+            world = np.empty_like(v)
+            np.subtract(c * v[:, 0], s * v[:, 1], out=world[:, 0])
+            np.add(s * v[:, 0], c * v[:, 1], out=world[:, 1])
+            if failed.any():
+                cmd[~failed] = world[~failed]
+            else:
+                cmd[:] = world
+            return
+        rows = np.array([self._index[int(r)] for r in rids], dtype=np.int64)
+        c, s = self._cos[rows], self._sin[rows]
         world = np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], axis=1)
         ok = ~self._failed[rows]
         self._cmd[rows[ok]] = world[ok]
@@ -247,46 +269,51 @@ class Physics:
         """Positions of every body in the space into ``self._xy`` (one batch call)."""
         self._buf.clear()
         pb.get_space_bodies(self.space, _FIELDS_GET, self._buf)
-        ids = np.frombuffer(self._buf.int_buf(), dtype=np.uintp).copy()
-        rec = np.frombuffer(self._buf.float_buf(), dtype=np.float64).reshape(-1, 4)
-        pos = rec[:, :2]
+        ids = np.frombuffer(self._buf.int_buf(), dtype=np.uintp)
+        pos = np.frombuffer(self._buf.float_buf(), dtype=np.float64).reshape(-1, 2)
         if self._order_ids is None or not np.array_equal(ids, self._order_ids):
             lookup = {r.body.id: k for k, r in enumerate(self._robots) if r.in_space}
-            self._order_rows = np.array([lookup.get(int(b), -1) for b in ids], dtype=np.int64)
-            self._order_ids = ids
-        rows = self._order_rows
-        ok = rows >= 0
-        self._xy[rows[ok]] = pos[ok]
-        self._vel_now = rec[:, 2:].copy()
+            self._order_rows = np.array([lookup.get(int(b), -1) for b in ids.tolist()], dtype=np.int64)
+            self._order_ids = ids.copy()
+            self._order_ok = np.flatnonzero(self._order_rows >= 0)
+            self._order_dst = self._order_rows[self._order_ok]
+        self._xy[self._order_dst] = pos[self._order_ok]
         self._stale = False
 
     def _write_forces(self, h: float) -> None:
-        """Forces m (v_cmd − v) / h in native body order (mass 1; ignored by kinematic bodies)."""
-        rows = self._order_rows
-        force = np.zeros((len(rows), 2))
-        ok = rows >= 0
-        force[ok] = (self._cmd[rows[ok]] - self._vel_now[ok]) / h
-        self._force_arr = np.ascontiguousarray(force.ravel())
+        """Forces m v_cmd / h in native body order (mass 1; ignored by kinematic bodies).
+
+        With ``space.damping = 0`` the velocity integration of every substep sets v = v_cmd
+        before the contact solver runs (Chipmunk clears forces after each step, so the same
+        buffer is written again each substep).
+        """
+        force = np.zeros((len(self._order_rows), 2))
+        force[self._order_ok] = self._cmd[self._order_dst] / h
+        self._force_arr = force.ravel()
         self._vbuf.set_float_buf(self._force_arr)
-        pb.set_space_bodies(self.space, _FIELDS_SET, self._vbuf)
 
     def step(self) -> None:
         """Advance one tick of ``dt`` seconds with the current commands."""
         if self._stale:
             self._read()
+            self._lb_xy = None
         before = self._xy.copy()
+        lb_before = self.walls.clearance_lb(before) if self._lb_xy is None else self._lb_xy
         h = self.dt / self.substeps
-        for k in range(self.substeps):
-            if k:
-                self._read()
-            self._write_forces(h)
+        self._write_forces(h)
+        for _ in range(self.substeps):
+            pb.set_space_bodies(self.space, _FIELDS_SET, self._vbuf)
             self.space.step(h)
         self._read()
-        # only a robot that moved farther than its clearance can have crossed a wall
-        step_len = np.hypot(self._xy[:, 0] - before[:, 0], self._xy[:, 1] - before[:, 1])
-        risky = np.flatnonzero(self._in_space & (step_len > self.walls.clearance_lb(before)))
+        lb_after = self._lb_xy = self.walls.clearance_lb(self._xy)  # also for the contacts and the next tick
+        # only a robot that moved farther than its clearance can have crossed a wall, and only
+        # if the wall-free discs around both ends (radius: the clearance bounds) miss part of
+        # its path (the filter WallIndex.blocked applies anyway; here it spares the call)
+        dx, dy = self._xy[:, 0] - before[:, 0], self._xy[:, 1] - before[:, 1]
+        step_len = np.sqrt(dx * dx + dy * dy)
+        risky = np.flatnonzero(self._in_space & (step_len > lb_before) & (lb_before + lb_after <= step_len))
         if len(risky):
-            crossed = self.walls.blocked(before[risky], self._xy[risky])
+            crossed = self.walls.blocked(before[risky], self._xy[risky], lb_before[risky], lb_after[risky])
             for k in risky[crossed]:
                 r = self._robots[k]
                 logger.warning("physics: robot %d crossed a wall; put back at (%.3f, %.3f)", r.rid, *before[k])
@@ -304,23 +331,41 @@ class Physics:
             self._ids = np.array([r.rid for r in self._robots], dtype=np.int64)
         return self._ids.copy(), self._xy.copy(), self._heading.copy(), self._in_space.copy(), self._failed.copy()
 
-    def contact_arrays(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    def clearance(self) -> NDArray[np.float64]:
+        """Lower bounds (m) of each robot's distance to the walls (add order; cached per tick)."""
+        if self._lb_xy is None:
+            self._lb_xy = self.walls.clearance_lb(self._xy)
+        return self._lb_xy
+
+    def contact_arrays(
+        self, pairs: tuple[NDArray[np.int64], ...] | None = None
+    ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
         """Contacts as arrays ``(row, angle)``: robot row (add order) and world-frame angle.
 
         One entry per touched wall piece or body, for live (deployed, not failed) robots only;
-        failed and live bodies both count as things to touch.
+        failed and live bodies both count as things to touch. ``pairs`` = ``(i, j)`` or
+        ``(i, j, xy[j] − xy[i])`` (rows, i < j) may give candidate body pairs that include every
+        pair of bodies within 2·radius + tolerance (the sensing k-d tree finds them); it is used
+        only while no failed body is in the space.
         """
         bodies = np.flatnonzero(self._in_space)
         if len(bodies) == 0:
             return np.zeros(0, dtype=np.int64), np.zeros(0)
         xy = self._xy[bodies]
-        qi, _, wall_ang = self.walls.near(xy, self.radius + self.touch_tolerance)
+        qi, _, wall_ang = self.walls.near(xy, self.radius + self.touch_tolerance, self.clearance()[bodies])
         rows = [bodies[qi]]
         angles = [wall_ang]
-        pairs = cKDTree(xy).query_pairs(2 * self.radius + self.touch_tolerance, output_type="ndarray")
-        if len(pairs):
-            i, j = bodies[pairs[:, 0]], bodies[pairs[:, 1]]
+        reach = 2 * self.radius + self.touch_tolerance
+        if pairs is not None and not self._failed[bodies].any():
+            i, j = pairs[0], pairs[1]
+            d = pairs[2] if len(pairs) > 2 else self._xy[j] - self._xy[i]
+            near = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= reach * reach
+            i, j, d = i[near], j[near], d[near]
+        else:
+            found = cKDTree(xy).query_pairs(reach, output_type="ndarray")
+            i, j = bodies[found[:, 0]], bodies[found[:, 1]]
             d = self._xy[j] - self._xy[i]
+        if len(i):
             a = np.arctan2(d[:, 1], d[:, 0])
             rows += [i, j]
             angles += [a, np.where(a <= 0, a + math.pi, a - math.pi)]

@@ -5,6 +5,11 @@ build for a whole swarm); :meth:`Detections.readings` packages them into one
 :class:`Reading` per robot (Python lists of ``(id, bearing)``, what a sensor frame carries).
 Bearings are in the robot's local frame, radians in [-π, π) (dissertation §3.1).
 
+Packaging a tick of a large swarm allocates thousands of small containers at once; it runs
+under :func:`bulk_allocation` (cyclic GC paused, then one young-generation collection), which
+spares about ten young and one middle collection per tick and keeps short-lived readings out of
+the old generation (whose full collections would otherwise run every few ticks).
+
 >>> import numpy as np
 >>> d = Detections(np.array([4, 9]), np.array([True, True]), np.array([1, 0]), np.array([4, 9]),
 ...                np.array([0.5, -2.0]), np.zeros(0, int), np.zeros(0, int), np.zeros(0), {0: (True, False)}, None)
@@ -15,12 +20,15 @@ Bearings are in the robot's local frame, radians in [-π, π) (dissertation §3.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import gc
+from contextlib import contextmanager
+from itertools import repeat
+from typing import Iterator, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Reading", "Detections", "group_tuples"]
+__all__ = ["Reading", "Detections", "group_tuples", "bulk_allocation"]
 
 
 class Reading(NamedTuple):
@@ -52,28 +60,83 @@ class Detections(NamedTuple):
 
     def readings(self, n_touch: int) -> dict[int, Reading]:
         """Package into one :class:`Reading` per observer (Python lists of (id, bearing))."""
+        with bulk_allocation():
+            return self._readings(n_touch)
+
+    def _readings(self, n_touch: int) -> dict[int, Reading]:
         n = len(self.ids)
-        neigh = _group(self.neighbour_rows, self.neighbour_ids, self.neighbour_bearings, n)
+        obs = np.flatnonzero(self.observers)
+        obs_l = obs.tolist()
+        neigh = _group(self.neighbour_rows, self.neighbour_ids, self.neighbour_bearings, n, obs)
         if len(self.landmark_rows):
-            lms = _group(self.landmark_rows, self.landmark_ids, self.landmark_bearings, n)
+            lms = _group(self.landmark_rows, self.landmark_ids, self.landmark_bearings, n, obs)
         else:
-            lms = [[] for _ in range(n)]
-        no_touch = (False,) * n_touch
-        ids_l = self.ids.tolist()
-        comp = self.heading.tolist() if self.heading is not None else [None] * n
-        touch = self.touch
-        return {
-            ids_l[k]: Reading(neigh[k], touch.get(k, no_touch), lms[k], comp[k])
-            for k in np.flatnonzero(self.observers).tolist()
-        }
+            lms = [[] for _ in obs_l]
+        touch = map(self.touch.get, obs_l, repeat((False,) * n_touch))
+        comp = self.heading[obs].tolist() if self.heading is not None else repeat(None)
+        # tuple.__new__(Reading, fields) is what Reading(*fields) does, without a Python frame
+        return dict(zip(_py_ints(self.ids[obs]), map(tuple.__new__, repeat(Reading), zip(neigh, touch, lms, comp))))
 
 
-def _group(rows: NDArray[np.int64], ids: NDArray[np.int64], bearings: NDArray[np.float64], n: int) -> list[list[tuple[int, float]]]:
-    """Split directed detections into one list per observer row (in detection order)."""
-    order = np.argsort(rows, kind="stable")
-    pairs = list(zip(ids[order].tolist(), bearings[order].tolist()))
-    bounds = np.searchsorted(rows[order], np.arange(n + 1)).tolist()
-    return [pairs[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+@contextmanager
+def bulk_allocation() -> Iterator[None]:
+    """Pause the cyclic garbage collector for a burst of allocations, then collect the young
+    generation once (if the collector was on): the same objects are traversed, but the burst
+    counts as one young collection instead of one per 700 allocations."""
+    if not gc.isenabled():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
+        gc.collect(0)
+
+
+_INTS: NDArray[np.object_] = np.array(range(8192), dtype=object)
+
+
+def _py_ints(a: NDArray[np.int64]) -> list[int]:
+    """``a.tolist()``, but with one shared int object per value (IDs repeat across a tick's
+    detections; looking them up in an object array allocates nothing)."""
+    global _INTS
+    if len(a) == 0 or a.min() < 0 or a.max() >= 1 << 20:
+        return a.tolist()
+    hi = int(a.max())
+    if hi >= len(_INTS):
+        _INTS = np.array(range(max(hi + 1, 2 * len(_INTS))), dtype=object)
+    return _INTS[a].tolist()
+
+
+def _stable_order(rows: NDArray[np.int64], n: int) -> NDArray[np.intp]:
+    """``argsort(rows, kind="stable")``; as 16-bit keys when rows < 2**16 (numpy's radix sort)."""
+    if n <= 1 << 16:
+        return np.argsort(rows.astype(np.uint16), kind="stable")
+    return np.argsort(rows, kind="stable")
+
+
+def _bounds(rows: NDArray[np.int64], n: int, sel: NDArray[np.int64] | None) -> tuple[list[int], list[int]]:
+    """Start and end of each row's run in ``rows`` sorted stably (rows ``sel`` only, if given)."""
+    counts = np.bincount(rows.astype(np.intp, copy=False), minlength=n)
+    ends = np.cumsum(counts)
+    starts = ends - counts
+    if sel is not None:
+        starts, ends = starts[sel], ends[sel]
+    return starts.tolist(), ends.tolist()
+
+
+def _group(
+    rows: NDArray[np.int64], ids: NDArray[np.int64], bearings: NDArray[np.float64], n: int,
+    sel: NDArray[np.int64] | None = None,
+) -> list[list[tuple[int, float]]]:
+    """Split directed detections into one list per observer row (in detection order).
+
+    With ``sel``, only the lists of rows ``sel`` (in that order).
+    """
+    order = _stable_order(rows, n)
+    pairs = list(zip(_py_ints(ids[order]), bearings[order].tolist()))
+    return list(map(pairs.__getitem__, map(slice, *_bounds(rows, n, sel))))
 
 
 def group_tuples(
@@ -82,7 +145,6 @@ def group_tuples(
     """Like the per-robot lists of :meth:`Detections.readings`, as tuples (for messages)."""
     if len(rows) == 0:
         return [()] * n
-    order = np.argsort(rows, kind="stable")
-    pairs = tuple(zip(ids[order].tolist(), bearings[order].tolist()))
-    bounds = np.searchsorted(rows[order], np.arange(n + 1)).tolist()
-    return [pairs[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+    order = _stable_order(rows, n)
+    pairs = tuple(zip(_py_ints(ids[order]), bearings[order].tolist()))
+    return list(map(pairs.__getitem__, map(slice, *_bounds(rows, n, None))))

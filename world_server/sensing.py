@@ -17,9 +17,11 @@ Sensing model (dissertation §3.1, §3.2, §5.1.1, §5.4.2):
 - **Faults** (off by default): each detection is missed with probability ``p_miss``, and its
   ID replaced by a random other ID with probability ``p_confuse``.
 
-Candidate pairs come from k-d trees (scipy ``cKDTree``); lines of sight are tested in one
-batch against the wall grid of :class:`~world_server.geometry.WallIndex`. A sight line to a
-point on a wall (a corner) is shortened by 1 µm so that the wall it sits on does not block it.
+Candidate pairs come from k-d trees (scipy ``cKDTree``; robot pairs through a Verlet list
+with a skin of r_v / 4, rebuilt once a robot has moved r_v / 8, and taken in row order);
+lines of sight are tested in one batch against the wall grid of
+:class:`~world_server.geometry.WallIndex`. A sight line to a point on a wall (a corner) is
+shortened by 1 µm so that the wall it sits on does not block it.
 
 >>> from swarm_maps.catalogue import CATALOGUE
 >>> m = CATALOGUE["quick-room"][0]()
@@ -36,7 +38,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,6 +54,10 @@ __all__ = ["SensingParams", "Reading", "Detections", "Sensor"]  # Reading, Detec
 logger = logging.getLogger(__name__)
 
 _SHORTEN = 1e-6
+
+I64 = NDArray[np.int64]
+F64 = NDArray[np.float64]
+ContactFn = Callable[[tuple[NDArray[Any], ...]], tuple[NDArray[np.int64], NDArray[np.float64]]]
 
 
 @dataclass(frozen=True)
@@ -119,6 +125,8 @@ class Sensor:
         self.walls = walls or WallIndex(world_map.segments(), cell=max(0.25, reach))
         self.landmarks = landmarks
         self._lm_tree: cKDTree | None = None
+        self._skin = 0.25 * self.params.r_v
+        self._verlet: tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]] | None = None
         self._vert_tree = cKDTree(world_map.vertices())
         self._verts = world_map.vertices()
         if landmarks is not None and len(landmarks):
@@ -128,26 +136,55 @@ class Sensor:
             self._is_edge = landmarks.kind == "edge"  # an edge in range has its midpoint in range
 
     # ------------------------------------------------------------------ pieces
-    def _robot_pairs(
-        self, xy: NDArray[np.float64], n_robots: int
-    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """Mutually visible (i, j), i < j, among robots and beacons (beacons at rows ≥ n_robots)."""
-        if len(xy) < 2:
-            e = np.zeros(0, dtype=np.int64)
-            return e, e
-        pairs = cKDTree(xy).query_pairs(self.params.r_v, output_type="ndarray")
-        if len(pairs) == 0:
-            e = np.zeros(0, dtype=np.int64)
-            return e, e
-        i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
-        keep = i < n_robots  # i < j, so a pair with a robot has it at i; beacon–beacon dropped
-        i, j = i[keep], j[keep]
-        lb = self.walls.clearance_lb(xy)
-        clear = ~self.walls.blocked(xy[i], xy[j], lb[i], lb[j])
-        return i[clear], j[clear]
+    def _near_pairs(self, xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+        """Every (i, j), i < j, of points within r_v, in lexicographic order, and xy[j] − xy[i].
 
-    def _landmark_hits(self, xy: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-        """(observer row, landmark index) of every detected landmark."""
+        A Verlet list: the k-d tree lists the pairs within r_v + skin, which stay a superset of
+        the pairs within r_v until some point has moved more than skin / 2; until then a tick
+        only filters them by distance. The result depends on the positions alone (not on when
+        the list was rebuilt).
+        """
+        r = self.params.r_v
+        c = self._verlet
+        if c is not None and c[0].shape == xy.shape:
+            moved = xy - c[0]
+            if not np.max(moved[:, 0] * moved[:, 0] + moved[:, 1] * moved[:, 1]) <= (self._skin / 2) ** 2:
+                c = None  # (NaN positions rebuild too)
+        else:
+            c = None
+        if c is None:
+            pairs = cKDTree(xy).query_pairs(r + self._skin, output_type="ndarray").astype(np.int64)
+            pairs = pairs[np.argsort(pairs[:, 0] * len(xy) + pairs[:, 1])]
+            c = self._verlet = (xy.copy(), np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]))
+        d = xy[c[2]] - xy[c[1]]
+        ok = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= r * r
+        return c[1][ok], c[2][ok], d[ok]
+
+    def _robot_pairs(
+        self, xy: NDArray[np.float64], n_robots: int, lb: NDArray[np.float64] | None = None
+    ) -> tuple[I64, I64, F64, I64, I64, F64]:
+        """Mutually visible (i, j), i < j, among robots and beacons (beacons at rows ≥ n_robots)
+        with xy[j] − xy[i], then every robot–robot (i, j), i < j, within r_v whatever the walls
+        (with its offset too).
+
+        ``lb``: lower bounds of the points' distances to the walls, if known."""
+        e = np.zeros(0, dtype=np.int64)
+        if len(xy) < 2:
+            return e, e, np.zeros((0, 2)), e, e, np.zeros((0, 2))
+        i, j, d = self._near_pairs(xy)
+        if len(xy) - n_robots > 1:
+            keep = i < n_robots  # i < j, so a pair with a robot has it at i; beacon–beacon dropped
+            i, j, d = i[keep], j[keep], d[keep]
+        if lb is None:
+            lb = self.walls.clearance_lb(xy)
+        clear = ~self.walls.blocked(xy[i], xy[j], lb[i], lb[j])
+        both = j < n_robots
+        return i[clear], j[clear], d[clear], i[both], j[both], d[both]
+
+    def _landmark_hits(
+        self, xy: NDArray[np.float64], lb: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """(observer row, landmark index) of every detected landmark (``lb`` as for pairs)."""
         if self._lm_tree is None or self.landmarks is None:
             e = np.zeros(0, dtype=np.int64)
             return e, e
@@ -162,7 +199,7 @@ class Sensor:
         p, q = xy[obs], self.landmarks.xy[lm]
         ok = ~edge
         if ok.any():
-            lb = self.walls.clearance_lb(xy)[obs[ok]]
+            lb = (self.walls.clearance_lb(xy) if lb is None else lb)[obs[ok]]
             ok[ok] = ~self._blocked_to(p[ok], q[ok], lb, self._lm_lb[lm[ok]])
         if edge.any():
             ok[edge] = self._edge_visible(p[edge], self.landmarks.ends[lm[edge]], R)
@@ -240,12 +277,23 @@ class Sensor:
         xy: NDArray[np.float64],
         heading: NDArray[np.float64],
         visible: NDArray[np.bool_],
-        contacts: Mapping[int, Sequence[float]] | tuple[NDArray[np.int64], NDArray[np.float64]],
+        contacts: Mapping[int, Sequence[float]] | tuple[NDArray[np.int64], NDArray[np.float64]] | ContactFn,
         rng: np.random.Generator,
         beacons: Mapping[int, tuple[float, float]] | None = None,
         observers: NDArray[np.bool_] | None = None,
+        clearance: NDArray[np.float64] | None = None,
     ) -> Detections:
-        """All detections of the tick as flat arrays (see :meth:`sense` for the parameters)."""
+        """All detections of the tick as flat arrays (see :meth:`sense` for the parameters).
+
+        ``clearance`` may give lower bounds (m) of each robot's distance to the walls, e.g.
+        :meth:`Physics.clearance <world_server.physics.Physics.clearance>`, so the sight-line
+        filter need not look them up again.
+
+        ``contacts`` may also be a function that gets the pairs ``(rows_i, rows_j, offsets)`` of
+        visible robots within r_v of each other (walls or not; found for the bearings anyway;
+        offsets xy[j] − xy[i]) and returns ``(row, angle)`` contact arrays, e.g. :meth:`Physics.contact_arrays
+        <world_server.physics.Physics.contact_arrays>` when r_v covers the touch reach.
+        """
         p = self.params
         ids = np.asarray(ids, dtype=np.int64)
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
@@ -258,19 +306,27 @@ class Sensor:
         pts = np.vstack([xy[vis_rows], beacon_xy])
         nv = len(vis_rows)
         all_ids = np.concatenate([ids[vis_rows], beacon_ids])
-        i, j = self._robot_pairs(pts, nv)
+        if clearance is None:
+            pts_lb = None
+        else:
+            clearance = np.asarray(clearance, dtype=float)
+            pts_lb = np.concatenate([clearance[vis_rows], self.walls.clearance_lb(beacon_xy)])
+        i, j, d, ri, rj, rd = self._robot_pairs(pts, nv, pts_lb)
+        if callable(contacts):  # the caller derives body contacts from the pairs within r_v
+            contacts = contacts((vis_rows[ri], vis_rows[rj], rd))
         # directed detections: i sees j always; j sees i only when j is a robot
         jr = j < nv
         obs_pt = np.concatenate([i, j[jr]])
         tgt_pt = np.concatenate([j, i[jr]])
         obs_row = vis_rows[obs_pt]
-        d = pts[tgt_pt] - pts[obs_pt]
-        world = np.arctan2(d[:, 1], d[:, 0])
+        # d = pts[j] − pts[i]; the reverse offset is its exact negation
+        world = np.concatenate([np.arctan2(d[:, 1], d[:, 0]), np.arctan2(-d[jr, 1], -d[jr, 0])])
         noise = rng.normal(0.0, p.sigma, len(world)) if p.sigma > 0 else 0.0
         bearing = wrap_angle(world - heading[obs_row] + noise)
         tgt_id = all_ids[tgt_pt]
-        sel = observers[obs_row]
-        obs_row, tgt_id, bearing = obs_row[sel], tgt_id[sel], bearing[sel]
+        if observers is not visible:  # (every visible robot observes by default)
+            sel = observers[obs_row]
+            obs_row, tgt_id, bearing = obs_row[sel], tgt_id[sel], bearing[sel]
         if p.p_miss > 0 or p.p_confuse > 0:
             obs_row, tgt_id, keep = self._faults(obs_row, tgt_id, np.sort(all_ids), rng)
             obs_row, tgt_id, bearing = obs_row[keep], tgt_id[keep], bearing[keep]
@@ -280,7 +336,7 @@ class Sensor:
         l_b = np.zeros(0)
         obs_idx = np.flatnonzero(observers)
         if self._lm_tree is not None and self.landmarks is not None and len(obs_idx):
-            o, lm = self._landmark_hits(xy[obs_idx])
+            o, lm = self._landmark_hits(xy[obs_idx], None if clearance is None else clearance[obs_idx])
             o = obs_idx[o]
             d = self.landmarks.xy[lm] - xy[o]
             noise = rng.normal(0.0, p.sigma, len(lm)) if p.sigma > 0 else 0.0
@@ -354,4 +410,5 @@ class Sensor:
         sector = np.clip(np.floor((local + math.pi) / (2 * math.pi / n)).astype(np.int64), 0, n - 1)
         flags = np.zeros((len(ids), n), dtype=bool)
         flags[rows, sector] = True
-        return {int(k): tuple(flags[k].tolist()) for k in np.unique(rows).tolist()}
+        touched = np.unique(rows)
+        return dict(zip(touched.tolist(), map(tuple, flags[touched].tolist())))

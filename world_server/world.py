@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import logging
 import math
+from itertools import chain
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -42,7 +43,7 @@ from swarm_maps.model import WorldMap, base_spot
 from swarm_msgs import BASE_ID, MAX_ROBOTS, SensorFrame
 from world_server.landmarks import Landmarks, generate_landmarks
 from world_server.physics import Physics
-from world_server.readings import group_tuples
+from world_server.readings import bulk_allocation, group_tuples
 from world_server.sensing import Detections, Reading, SensingParams, Sensor
 
 __all__ = ["World"]
@@ -216,20 +217,27 @@ class World:
         """Apply local-frame velocity commands ``{rid: (vx, vy)}`` (or objects with ``vx``, ``vy``)
         and advance one tick; robots without a command get zero velocity."""
         vel = np.zeros((len(self.robot_ids), 2))
+        values = list(commands.values())
         try:  # fast path: known IDs with (vx, vy) pairs
-            rows = [self._row[rid] for rid in commands]
-            values = [(c[0], c[1]) for c in commands.values()]
-        except (KeyError, TypeError, IndexError):
-            rows, values = [], []
+            if set(map(len, values)) - {2}:
+                raise TypeError("not pairs")
+            flat = np.fromiter(chain.from_iterable(values), float, 2 * len(values)).reshape(-1, 2)
+            if len(values) == len(vel) and list(commands) == self.robot_ids:
+                vel = flat  # every robot, in order (the usual case)
+            else:
+                vel[np.fromiter(map(self._row.__getitem__, commands), np.int64, len(values))] = flat
+        except (KeyError, TypeError, IndexError, ValueError):
+            vel[:] = 0.0
+            rows_l, vals_l = [], []
             for rid, c in commands.items():
                 k = self._row.get(rid)
                 if k is None:
                     logger.debug("world: command for unknown robot %s dropped", rid)
                     continue
-                rows.append(k)
-                values.append((c[0], c[1]) if isinstance(c, (tuple, list)) else (c.vx, c.vy))
-        if rows:
-            vel[rows] = np.asarray(values, dtype=float).reshape(-1, 2)
+                rows_l.append(k)
+                vals_l.append((c[0], c[1]) if isinstance(c, (tuple, list)) else (c.vx, c.vy))
+            if rows_l:
+                vel[rows_l] = np.asarray(vals_l, dtype=float).reshape(-1, 2)
         self.physics.set_velocities_local(None, vel)
         self.physics.step()
         self.tick += 1
@@ -241,9 +249,12 @@ class World:
         """Every detection of the current tick as flat arrays (:meth:`Sensor.detect`)."""
         if self._detections is None:
             ids, xy, heading, deployed, failed = self.physics.state()
+            ph = self.physics
+            # robot contacts from the sensing pairs (r_v covers the touch reach), else a tree of their own
+            reuse = self.params.r_v >= 2 * ph.radius + ph.touch_tolerance
             self._detections = self.sensor.detect(
-                ids, xy, heading, deployed & ~failed, self.physics.contact_arrays(),
-                self._rng(_STREAM_NOISE, self.tick), beacons={BASE_ID: self.base_xy},
+                ids, xy, heading, deployed & ~failed, ph.contact_arrays if reuse else ph.contact_arrays(),
+                self._rng(_STREAM_NOISE, self.tick), beacons={BASE_ID: self.base_xy}, clearance=ph.clearance(),
             )
         return self._detections
 
@@ -255,8 +266,14 @@ class World:
         """One :class:`SensorFrame` per robot that is not failed (depot robots: deployed=False)."""
         if self._frames is not None:
             return self._frames
-        _, _, heading, deployed, failed = self.physics.state()
         d = self.detections()
+        with bulk_allocation():
+            self._frames = self._build_frames(d)
+        return self._frames
+
+    def _build_frames(self, d: Detections) -> dict[int, SensorFrame]:
+        """The frames of :meth:`frames` from the tick's detections."""
+        _, _, heading, deployed, failed = self.physics.state()
         n = len(self.robot_ids)
         neigh = group_tuples(d.neighbour_rows, d.neighbour_ids, d.neighbour_bearings, n)
         lms = group_tuples(d.landmark_rows, d.landmark_ids, d.landmark_bearings, n)
@@ -274,7 +291,6 @@ class World:
                 out[rid] = SensorFrame(rid, tick, t, neigh[k], touch.get(k, empty), lms[k], compass[k], True)
             else:
                 out[rid] = SensorFrame(rid, tick, t, (), empty, (), compass[k], deployed=False)
-        self._frames = out
         return out
 
     def state(self) -> dict[str, NDArray[Any]]:

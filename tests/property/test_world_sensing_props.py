@@ -67,3 +67,42 @@ def test_coverage_is_monotone_when_robots_are_added(seed: int, n: int, extra: in
     more = coverage_fraction(RASTER, xy, r_v=1.0)
     assert 0.0 <= base <= more <= 1.0
     assert np.all(RASTER.seen(xy[:n], 1.0) <= RASTER.seen(xy, 1.0))
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(2, 80), ticks=st.integers(1, 12), step=st.floats(0.0, 0.4))
+def test_verlet_pairs_match_a_fresh_search(seed: int, n: int, ticks: int, step: float) -> None:
+    """The cached robot pair list (rebuilt when some robot has moved r_v / 8) gives, tick after
+    tick, exactly the pairs within r_v of a brute-force search, whatever the motion."""
+    s = Sensor(MAP, SensingParams(r_v=1.5, sigma=0.0))
+    rng = np.random.default_rng(seed)
+    xy = free_points(seed, n)
+    for t in range(ticks):
+        if t == ticks // 2 and len(xy) > 2:
+            xy = xy[1:]  # a robot leaves: the row set changes
+        i, j, d = s._near_pairs(xy)
+        diff = xy[None, :, :] - xy[:, None, :]
+        dist2 = (diff ** 2).sum(axis=2)
+        a, b = np.nonzero(np.triu(dist2 <= 1.5 ** 2, k=1))
+        assert list(zip(i.tolist(), j.tolist())) == list(zip(a.tolist(), b.tolist()))  # row order
+        assert np.array_equal(d, xy[j] - xy[i])
+        xy = xy + rng.uniform(-step, step, xy.shape)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(1, 200))
+def test_wall_index_clearance_is_a_lower_bound_and_sight_lines_are_exact(seed: int, n: int) -> None:
+    import shapely
+
+    from world_server.geometry import WallIndex
+
+    idx = WallIndex(MAP.segments(), cell=1.0)
+    rng = np.random.default_rng(seed)
+    p = rng.uniform([XMIN - 1, YMIN - 1], [XMAX + 1, YMAX + 1], (n, 2))
+    q = p + rng.uniform(-1.5, 1.5, (n, 2))
+    walls = MAP.polygon.boundary
+    true = shapely.distance(shapely.points(p), walls)
+    assert np.all(idx.clearance_lb(p) <= true)
+    assert np.all(idx.clearance_lb(np.array([[np.nan, 0.0], [1e9, -1e9]])) == 0.0)
+    lines = shapely.linestrings(np.stack([p, q], axis=1))
+    assert np.array_equal(idx.blocked(p, q), shapely.intersects(lines, walls))

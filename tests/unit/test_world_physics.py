@@ -145,3 +145,36 @@ def test_bad_arguments() -> None:
         ph.park(99)
     ph.set_velocity_local(1, math.nan, 0.0)  # non-finite command = stop
     assert np.all(ph._cmd == 0)
+
+
+def test_free_robot_moves_at_the_commanded_velocity_every_substep() -> None:
+    """Velocity control (force m v_cmd / h, no damping): a robot in free space covers exactly
+    v · (dt − one substep) in its first tick and v · dt in each later one."""
+    ph = Physics(ROOM, dt=0.1, substeps=4)
+    ph.add_robot(0, (1.0, 1.0), heading=0.0)
+    ph.set_velocity_local(0, 0.2, -0.1)
+    x0 = ph.state()[1][0].copy()
+    ph.step()
+    x1 = ph.state()[1][0].copy()
+    ph.step()
+    x2 = ph.state()[1][0]
+    assert x1 - x0 == pytest.approx([0.2 * 0.075, -0.1 * 0.075], abs=1e-12)
+    assert x2 - x1 == pytest.approx([0.2 * 0.1, -0.1 * 0.1], abs=1e-12)
+    ph.set_velocity_local(0, 0.0, 0.0)  # zero command: stops after one substep, no drift
+    ph.step()
+    x3 = ph.state()[1][0].copy()
+    ph.step()
+    assert ph.state()[1][0] == pytest.approx(x3, abs=1e-15)
+
+
+def test_a_body_that_does_not_move_is_never_put_back(caplog: pytest.LogCaptureFixture) -> None:
+    """The tunnelling guard looks only at robots that moved farther than their clearance; an
+    inert body resting on a wall line (clearance 0, motion 0) is left alone."""
+    ph = Physics(ROOM, dt=0.1)
+    ph.add_robot(0, (1.0, 1.0), heading=0.0)
+    ph.fail(0)
+    ph.place(0, (1.0, 0.0))  # on the outer wall y = 0
+    with caplog.at_level("WARNING", logger="world_server.physics"):
+        run(ph, 3)
+    assert not [r for r in caplog.records if "crossed a wall" in r.getMessage()]
+    assert xy_of(ph, 0).tolist() == [1.0, 0.0]

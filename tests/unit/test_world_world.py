@@ -148,3 +148,107 @@ def test_every_built_in_map_runs(name: str) -> None:
     xy = w.state()["xy"]
     assert m.contains(xy).all()
     assert any(f.neighbours for f in w.frames().values())
+
+
+def _reference_readings(w: World) -> dict[int, tuple[set[int], tuple[bool, ...]]]:
+    """Brute force over every pair and wall piece: visible IDs and touch sectors per live robot."""
+    import shapely
+
+    ph, p = w.physics, w.params
+    ids, xy, heading, deployed, failed = ph.state()
+    boundary = w.world_map.polygon.boundary
+    live = deployed & ~failed
+    pts = [(int(ids[k]), xy[k]) for k in np.flatnonzero(live)] + [(BASE_ID, np.asarray(w.base_xy))]
+    pieces = ph.walls.pieces
+    out = {}
+    for k in np.flatnonzero(live):
+        seen = {
+            j for j, q in pts
+            if j != ids[k] and np.hypot(*(q - xy[k])) <= p.r_v
+            and not shapely.intersects(shapely.LineString([xy[k], q]), boundary)
+        }
+        angles = []
+        for x1, y1, x2, y2 in pieces:  # nearest point of every wall piece within reach
+            a, e = np.array([x1, y1]), np.array([x2 - x1, y2 - y1])
+            t = min(max(np.dot(xy[k] - a, e) / np.dot(e, e), 0.0), 1.0)
+            v = a + t * e - xy[k]
+            if np.hypot(*v) <= ph.radius + ph.touch_tolerance:
+                angles.append(math.atan2(v[1], v[0]))
+        for m in np.flatnonzero(deployed):  # every other body, live or failed
+            v = xy[m] - xy[k]
+            if m != k and np.hypot(*v) <= 2 * ph.radius + ph.touch_tolerance:
+                angles.append(math.atan2(v[1], v[0]))
+        flags = [False] * p.n_touch
+        for a in angles:
+            local = (a - heading[k] + math.pi) % (2 * math.pi)
+            flags[min(int(local // (2 * math.pi / p.n_touch)), p.n_touch - 1)] = True
+        out[int(ids[k])] = (seen, tuple(flags))
+    return out
+
+
+@pytest.mark.parametrize("n_failed", [0, 3])
+def test_a_crowded_tick_matches_brute_force(n_failed: int) -> None:
+    """Bearings and touch of a crowd pressed against walls and each other (the batched paths:
+    body contacts from the sensing k-d tree, or their own tree once a robot has failed)."""
+    m = CATALOGUE["structured"][0]()
+    n = 80
+    w = World(m, robot_ids=list(range(n)), sensing=SensingParams(sigma=0.0), seed=3, initial="scatter")
+    rng = np.random.default_rng(3)
+    x0, y0, _, _ = m.bounds
+    for rid in range(30):  # a tight clump in a corner: many robot-robot and wall contacts
+        w.physics.place(rid, (x0 + 0.06 + 0.105 * (rid % 6), y0 + 0.06 + 0.105 * (rid // 6)))
+    w.physics.park(40)
+    for rid in range(n_failed):
+        w.fail(rid * 7)
+    for _ in range(15):
+        w.step({rid: tuple(rng.uniform(-0.3, 0.3, 2)) for rid in range(n)})
+    got = w.readings()
+    ref = _reference_readings(w)
+    assert set(got) == set(ref)
+    touching = sum(any(r.touch) for r in got.values())
+    assert touching >= 10  # the case exercises contacts
+    for rid, (seen, flags) in ref.items():
+        assert {j for j, _ in got[rid].neighbours} == seen, rid
+        assert got[rid].touch == flags, rid
+
+
+def test_tuple_and_object_commands_drive_the_same_run() -> None:
+    """The array fast path for {id: (vx, vy)} and the general path (objects, odd shapes,
+    unknown IDs) give the same trajectories."""
+    from swarm_msgs import Command
+
+    runs = []
+    for kind in ("tuple", "object", "mixed"):
+        w = World(ROOM, robot_ids=[1, 2, 3], seed=4, initial="cluster")
+        for t in range(5):
+            cmd = {1: (0.1, 0.05 * t), 3: (-0.2, 0.1)}
+            if kind == "object":
+                cmd = {r: Command(r, t, vx, vy) for r, (vx, vy) in cmd.items()}
+            elif kind == "mixed":
+                cmd = {1: [0.1, 0.05 * t], 3: Command(3, t, -0.2, 0.1), 99: (1.0, 1.0)}
+            w.step(cmd)
+        runs.append(w.state()["xy"])
+    assert np.array_equal(runs[0], runs[1]) and np.array_equal(runs[0], runs[2])
+    assert not np.allclose(runs[0][0], World(ROOM, robot_ids=[1, 2, 3], seed=4, initial="cluster").state()["xy"][0])
+
+
+def test_packing_pauses_the_collector_only_while_it_runs() -> None:
+    import gc
+
+    from world_server.readings import bulk_allocation
+
+    assert gc.isenabled()
+    with bulk_allocation():
+        assert not gc.isenabled()
+    assert gc.isenabled()
+    with pytest.raises(RuntimeError):
+        with bulk_allocation():
+            raise RuntimeError("boom")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with bulk_allocation():
+            pass
+        assert not gc.isenabled()  # a caller's choice is kept
+    finally:
+        gc.enable()

@@ -23,7 +23,7 @@ at δ = r/√3. One iteration = one tick (one motion and one measurement per rob
 Completion ρ: share of free-space samples whose noise-free visible-landmark set is a simplex
 of the built complex (``coordinator.exploration.metrics``).
 
-Usage: ``python benchmarks/exploration.py --study completion --trials 3``
+Usage: ``nice -n 10 python benchmarks/exploration.py --study completion --trials 10 --workers 2``
 """
 
 from __future__ import annotations
@@ -153,22 +153,53 @@ def exploration_run(name: str, seed: int, robots: int | None = None, samples: in
 
 
 # ----------------------------------------------------------------------------- studies
+def _completion_trial(job: tuple[str, int, int]) -> dict[str, Any]:
+    """One seeded completion trial (picklable result, for a worker pool)."""
+    register()
+    name, seed, samples = job
+    r = exploration_run(name, seed, samples=samples)
+    return {k: v for k, v in r.items() if not k.startswith("_")}
+
+
+def pool_map(fn: Any, jobs: list[Any], workers: int) -> Any:
+    """Results of ``fn`` over ``jobs`` as they come, in job order, from at most ``workers`` processes."""
+    if workers <= 1 or len(jobs) <= 1:
+        yield from (fn(j) for j in jobs)
+        return
+    import multiprocessing as mp
+
+    with mp.get_context("fork").Pool(min(workers, len(jobs))) as pool:
+        yield from pool.imap(fn, jobs, chunksize=1)
+
+
+def mean_sd(xs: list[float]) -> str:
+    """``mean ± sd`` (sample sd; 0 for a single value)."""
+    a = np.asarray(xs, float)
+    sd = float(a.std(ddof=1)) if len(a) > 1 else 0.0
+    return f"{a.mean():.4g} ± {sd:.2g}"
+
+
 def study_completion(args: argparse.Namespace) -> dict[str, Any]:
     rows = []
-    print(f"{'scenario':<22}{'N':>4}{'lm':>6}{'ticks':>8}{'paper':>7}{'rho':>7}{'paper':>7}{'kappa':>7}{'Acc':>6}{'done':>6}")
+    print(f"{'scenario':<22}{'N':>4}{'lm':>6}{'ticks':>8}{'paper':>7}{'rho':>7}{'paper':>7}{'beta1':>6}{'kappa':>7}{'Acc':>6}{'done':>6}")
     for name in args.scenarios:
-        for k in range(args.trials):
-            r = exploration_run(name, args.seed + k, samples=args.samples)
+        jobs = [(name, args.seed + k, args.samples) for k in range(args.trials)]
+        for r in pool_map(_completion_trial, jobs, args.workers):
             n, rho_p, it_p = PAPER.get(name, (0, float("nan"), 0))
             print(f"{name:<22}{r['robots']:>4}{r['landmarks']:>6}{r['ticks']:>8}{it_p:>7}{r['rho']:>7.3f}{rho_p:>7.3f}"
-                  f"{r['kappa']:>7.2f}{r['acc']:>6.2f}{str(r['done']):>6}  ({r['wall_s']:.0f} s)")
+                  f"{r['beta1']:>6}{r['kappa']:>7.2f}{r['acc']:>6.2f}{str(r['done']):>6}  (seed {r['seed']}, {r['wall_s']:.0f} s)")
             sys.stdout.flush()
-            rows.append({k2: v for k2, v in r.items() if not k2.startswith("_")})
+            rows.append(r)
     for name in args.scenarios:
         rs = [r for r in rows if r["scenario"] == name]
         if rs:
-            print(f"mean {name}: rho {np.mean([r['rho'] for r in rs]):.3f}, ticks {np.mean([r['ticks'] for r in rs]):.0f}"
-                  f" ± {np.std([r['ticks'] for r in rs]):.0f}, done {sum(r['done'] for r in rs)}/{len(rs)}")
+            n, rho_p, it_p = PAPER.get(name, (0, float("nan"), 0))
+            holes = rs[0]["holes"]
+            print(f"{name} over {len(rs)} trials ({rs[0]['robots']} robots, {mean_sd([r['landmarks'] for r in rs])} landmarks): "
+                  f"rho {mean_sd([r['rho'] for r in rs])} (paper {rho_p}), ticks {mean_sd([r['ticks'] for r in rs])} "
+                  f"(paper {it_p}), beta1 {mean_sd([r['beta1'] for r in rs])} (obstacles {holes}; equal in "
+                  f"{sum(r['beta1'] == holes for r in rs)}/{len(rs)}), kappa {mean_sd([r['kappa'] for r in rs])}, "
+                  f"Acc {mean_sd([r['acc'] for r in rs])}, done {sum(r['done'] for r in rs)}/{len(rs)}")
     return {"completion": rows}
 
 
@@ -207,63 +238,90 @@ def plot_xy(path: Path, series: list[tuple[str, list[tuple[float, float]], tuple
     img.save(path)
 
 
+def _scaling_trial(job: tuple[str, int, int, int]) -> dict[str, Any]:
+    register()
+    name, seed, n, samples = job
+    r = exploration_run(name, seed, robots=n, samples=samples)
+    return {k: v for k, v in r.items() if not k.startswith("_")}
+
+
 def study_scaling(args: argparse.Namespace) -> dict[str, Any]:
     rows = []
+    name = args.scenarios[0]
+    jobs = [(name, args.seed + k, n, args.samples) for n in args.robots for k in range(args.trials)]
+    res = list(pool_map(_scaling_trial, jobs, args.workers))
     for n in args.robots:
-        ticks = []
-        for k in range(args.trials):
-            r = exploration_run(args.scenarios[0], args.seed + k, robots=n, samples=args.samples)
-            ticks.append(r["ticks"])
-            print(f"{args.scenarios[0]} N={n:<3} seed={args.seed + k}: ticks {r['ticks']}, rho {r['rho']:.3f}, done {r['done']}")
-            sys.stdout.flush()
-        rows.append((n, float(np.mean(ticks))))
-    n0, t0 = rows[0]
+        rs = [r for r in res if r["robots"] == n]
+        for r in rs:
+            print(f"{name} N={n:<3} seed={r['seed']}: ticks {r['ticks']}, rho {r['rho']:.3f}, done {r['done']}")
+        rows.append((n, float(np.mean([r["ticks"] for r in rs])), float(np.std([r["ticks"] for r in rs]))))
+    n0, t0, _ = rows[0]
     w = n0 * t0
     hyper = [(x, w / x) for x in np.linspace(min(args.robots), max(args.robots), 50)]
-    for n, t in rows:
-        print(f"N={n:<3} ticks {t:8.0f}   hyperbola W/N {w / n:8.0f}   {'beats' if t <= w / n else 'above'} expectation")
+    for n, t, sd in rows:
+        print(f"N={n:<3} ticks {t:8.0f} ± {sd:5.0f}   hyperbola W/N {w / n:8.0f}   {'beats' if t <= w / n else 'above'} expectation")
     png = Path(args.out) / "exploration_scaling.png"
-    plot_xy(png, [("mean iterations", rows, (200, 0, 0), False), (f"W/N, W = {w:.0f}", hyper, (0, 0, 200), True)],
-            "number of robots", "iterations", f"{args.scenarios[0]}: execution time vs robots (Fig 5.8)")
+    plot_xy(png, [(f"mean iterations ({args.trials} trials)", [(n, t) for n, t, _ in rows], (200, 0, 0), False),
+                  (f"W/N, W = {w:.0f}", hyper, (0, 0, 200), True)],
+            "number of robots", "iterations", f"{name}: execution time vs robots (Fig 5.8)")
     print(f"figure: {png}")
     return {"scaling": rows, "workload": w}
 
 
+def _random_trial(job: tuple[str, int, int, float]) -> dict[str, Any]:
+    """Proposed method to termination, then the random walk until it reaches the same completion."""
+    register()
+    name, seed, samples, cap_factor = job
+    p = exploration_run(name, seed, samples=samples, trace=True)
+    target = p["rho"]
+    sc = load_scenario(name, {"run.seed": seed, "run.mission": "exploration-random"})
+    run = InprocRun(sc)
+    truth = p["_truth"]
+    curve: list[tuple[int, float]] = []
+    cap = int(cap_factor * p["ticks"])
+
+    def reached(rr: InprocRun) -> bool:
+        rho = truth.rho(rr.mission.lc)
+        curve.append((rr.world.tick, rho))
+        return rho >= target
+
+    run_until(run, cap, reached)
+    rw_ticks = run.world.tick
+    half = [next((t for t, r in c if r >= 0.5 * target), math.nan) for c in (p["_curve"], curve)]
+    return {"seed": seed, "proposed": p["ticks"], "random": rw_ticks, "ratio": rw_ticks / max(1, p["ticks"]),
+            "rho": target, "rho_random": curve[-1][1] if curve else 0.0, "capped": rw_ticks >= cap,
+            "done": p["done"], "beta1": p["beta1"], "holes": p["holes"], "kappa": p["kappa"], "acc": p["acc"],
+            "landmarks": p["landmarks"],
+            "half_proposed": half[0], "half_random": half[1], "curve_proposed": p["_curve"], "curve_random": curve}
+
+
 def study_random(args: argparse.Namespace) -> dict[str, Any]:
     name = args.scenarios[0]
+    jobs = [(name, args.seed + k, args.samples, args.cap_factor) for k in range(args.trials)]
     out = []
-    for k in range(args.trials):
-        seed = args.seed + k
-        p = exploration_run(name, seed, samples=args.samples, trace=True)
-        target = p["rho"]
-        sc = load_scenario(name, {"run.seed": seed, "run.mission": "exploration-random"})
-        run = InprocRun(sc)
-        truth = p["_truth"]
-        curve: list[tuple[int, float]] = []
-        cap = int(args.cap_factor * p["ticks"])
-
-        def reached(rr: InprocRun) -> bool:
-            rho = truth.rho(rr.mission.lc)
-            curve.append((rr.world.tick, rho))
-            return rho >= target
-
-        run_until(run, cap, reached)
-        rw_ticks = run.world.tick
-        ratio = rw_ticks / max(1, p["ticks"])
-        print(f"seed {seed}: proposed {p['ticks']} ticks (rho {target:.3f}); random walk {rw_ticks} ticks"
-              f" (rho {curve[-1][1] if curve else 0:.3f}){' [cap]' if rw_ticks >= cap else ''}; ratio {ratio:.2f}")
+    for o in pool_map(_random_trial, jobs, args.workers):
+        out.append(o)
+        print(f"seed {o['seed']}: proposed {o['proposed']} ticks (rho {o['rho']:.3f}, beta1 {o['beta1']}); random walk "
+              f"{o['random']} ticks (rho {o['rho_random']:.3f}){' [cap]' if o['capped'] else ''}; ratio {o['ratio']:.2f}; "
+              f"50 % progress at {o['half_proposed']} / {o['half_random']}")
         sys.stdout.flush()
-        half = [next((t for t, r in c if r >= 0.5 * target), math.nan) for c in (p["_curve"], curve)]
-        out.append({"seed": seed, "proposed": p["ticks"], "random": rw_ticks, "ratio": ratio, "rho": target,
-                    "half_proposed": half[0], "half_random": half[1]})
-        if k == 0:
-            prog = [(t, 100 * r / target) for t, r in p["_curve"]]
-            progr = [(t, 100 * r / target) for t, r in curve]
-            png = Path(args.out) / "exploration_vs_random.png"
-            plot_xy(png, [("proposed", prog, (200, 0, 0), True), ("random walk", progr, (0, 0, 200), True)],
-                    "iterations", "task progress %", f"{name}: proposed vs random walk (Fig 5.13)")
-            print(f"figure: {png}")
-    print(f"mean ratio random/proposed: {np.mean([o['ratio'] for o in out]):.2f} (dissertation: about 3)")
+    o = out[0]
+    prog = [(t, 100 * r / o["rho"]) for t, r in o["curve_proposed"]]
+    progr = [(t, 100 * r / o["rho"]) for t, r in o["curve_random"]]
+    png = Path(args.out) / "exploration_vs_random.png"
+    plot_xy(png, [("proposed", prog, (200, 0, 0), True), ("random walk", progr, (0, 0, 200), True)],
+            "iterations", "task progress %", f"{name}: proposed vs random walk (Fig 5.13, seed {o['seed']})")
+    print(f"figure: {png}")
+    ratios = [o["ratio"] for o in out]
+    print(f"over {len(out)} trials: proposed {mean_sd([o['proposed'] for o in out])} ticks, random walk "
+          f"{mean_sd([o['random'] for o in out])} ticks, ratio random/proposed {mean_sd(ratios)} "
+          f"(min {min(ratios):.2f}; ratio of means {np.mean([o['random'] for o in out]) / np.mean([o['proposed'] for o in out]):.2f}; "
+          f"dissertation: about 3), final rho {mean_sd([o['rho'] for o in out])}, capped {sum(o['capped'] for o in out)}")
+    print(f"proposed method on {name}: beta1 {mean_sd([o['beta1'] for o in out])} (obstacles {out[0]['holes']}; equal in "
+          f"{sum(o['beta1'] == o['holes'] for o in out)}/{len(out)}), Acc {mean_sd([o['acc'] for o in out])}, "
+          f"landmarks {mean_sd([o['landmarks'] for o in out])}, done {sum(o['done'] for o in out)}/{len(out)}")
+    for o in out:
+        o.pop("curve_proposed"), o.pop("curve_random")
     return {"random": out}
 
 
@@ -290,6 +348,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--study", choices=["completion", "scaling", "random", "exploit"], default="completion")
     ap.add_argument("--scenarios", nargs="+", default=None, help="scenario names (default per study)")
     ap.add_argument("--trials", type=int, default=1)
+    ap.add_argument("--workers", type=int, default=1, help="trials run in this many processes (keep to 1-2)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--robots", type=int, nargs="+", default=[2, 4, 6, 8, 10], help="robot counts for --study scaling")
     ap.add_argument("--samples", type=int, default=2000, help="free-space samples for completion")

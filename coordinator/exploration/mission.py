@@ -14,14 +14,17 @@ Dissertation §5.2 (global compass granted). Every tick:
 4. the mission ends when no unexplored frontier is left.
 
 Robots that see no landmark, or reach no frontier, random-walk for ``walk_time`` s (with
-``idle = "hold"``, a robot that sees landmarks waits instead).
+``idle = "hold"``, a robot that sees landmarks waits instead); while frontiers wait for a
+robot, walking robots are offered to the assignment every ``replan_every`` ticks.
 
-Mission parameters (``[mission]``): ``beta`` (0.5, β of eq. 5.3), ``time_factor`` (6: the
+Mission parameters (``[mission]``): ``beta`` (0.5, β of eq. 5.3; the §5.3.1 study scenarios use 5:
+with β = 0.5 the utility swamps the cost and robots cross the map for far frontiers), ``time_factor`` (6: the
 phase-2 time limit is ``time_factor · δ / v_max`` s, δ = ``sensing.landmark_delta``),
 ``follow_time`` (30 s, per waypoint 4 s more: phase 1 gives up after that), ``walk_time`` (10 s), ``replan_every``
 (20 ticks: the navigation graph is rebuilt at most this often), ``max_failures`` (2
 unreached attempts mark a frontier potential), ``retry_potential`` (0 rounds of re-exploring
-potential boundaries at the end), ``publish_every`` (50 ticks), ``release_every`` (5 ticks).
+potential boundaries at the end), ``share`` (1: with more free robots than frontiers, up to
+this many robots race to one frontier, :meth:`ExplorationMission._double_up`), ``publish_every`` (50 ticks), ``release_every`` (5 ticks).
 """
 
 from __future__ import annotations
@@ -159,6 +162,7 @@ class ExplorationMission(LandmarkComplexBuilder):
         self.idle_hold = str(p.get("idle", "walk")) == "hold"
         self.max_failures = int(p.get("max_failures", 2))
         self.retry_rounds = int(p.get("retry_potential", 0))
+        self.share = int(p.get("share", 1))
         self.publish_every = int(p.get("publish_every", 50))
         self.assigned: dict[int, tuple[int, int]] = {}  # table A
         self.job_of: dict[int, float] = {}
@@ -238,35 +242,76 @@ class ExplorationMission(LandmarkComplexBuilder):
                 wps.append(tuple((int(k), float((v + math.pi) % (2 * math.pi) - math.pi)) for k, v in sorted(b.items())))
         return tuple(wps)
 
+    def _has_untaken(self) -> bool:
+        """Some unexplored frontier has fewer robots than it may get (1, or ``share`` when doubling up)."""
+        n: dict[tuple[int, int], int] = {}
+        for pair in self.assigned.values():
+            n[pair] = n.get(pair, 0) + 1
+        cap = max(1, self.share)
+        return any(n.get(f, 0) < cap for f in self.frontiers.unexplored())
+
     def _assign(self, tick: int, free: list[int]) -> list[Task]:
         tasks: list[Task] = []
         taken = set(self.assigned.values())
-        open_f = [f for f in self.frontiers.unexplored() if f not in taken]
+        all_open = self.frontiers.unexplored()
+        open_f = [f for f in all_open if f not in taken]
         seeing = [r for r in free if self.current.get(r)]
         costmaps = {}
-        if open_f and seeing:
+        chosen: list[tuple[int, tuple[int, int], float]] = []
+        if all_open and seeing:
             graph, index = self._navigation(tick)
             for r in seeing:
-                costmaps[r] = frontier_costs(graph, index, self.current[r], open_f)
+                costmaps[r] = frontier_costs(graph, index, self.current[r], all_open)
+        if open_f and seeing:
             sharing = {f: self.frontiers.sharing(f) for f in open_f}
             chosen = greedy_assignment(
                 seeing, open_f, {r: cm.costs for r, cm in costmaps.items()}, sharing, self.assigned, self.beta
             )
-            for rid, pair, _cu in chosen:
-                path = costmaps[rid].path(pair)
-                job = self._new_job(rid, "explore")
-                self.assigned[rid] = pair
-                params = {
-                    "job": job, "world_frame": 1.0, "time_limit": self.time_limit,
-                    "follow_time": self.follow_time + 4.0 * len(path),
-                }
-                tasks.append(Task(rid, 1, "explore", waypoints=self._waypoints(path), ids=pair, params=params))
+        left = [r for r in seeing if r not in {c[0] for c in chosen}]
+        if self.share > 1 and left and all_open:
+            chosen += self._double_up(left, all_open, costmaps, chosen)
+        for rid, pair, _cu in chosen:
+            path = costmaps[rid].path(pair)
+            job = self._new_job(rid, "explore")
+            self.assigned[rid] = pair
+            params = {
+                "job": job, "world_frame": 1.0, "time_limit": self.time_limit,
+                "follow_time": self.follow_time + 4.0 * len(path),
+            }
+            tasks.append(Task(rid, 1, "explore", waypoints=self._waypoints(path), ids=pair, params=params))
         for rid in free:  # nothing to do: walk (or wait, when it sees landmarks and idle = "hold")
             if rid not in self.job_of:
                 job = self._new_job(rid, "walk")
                 speed = 0.0 if self.idle_hold and self.current.get(rid) else 1.0
                 tasks.append(Task(rid, 1, "walk", params={"job": job, "duration": self.walk_time, "speed": speed}))
         return tasks
+
+    def _double_up(
+        self, robots: list[int], frontiers: list[tuple[int, int]], costmaps: Mapping[int, Any],
+        chosen: list[tuple[int, tuple[int, int], float]],
+    ) -> list[tuple[int, tuple[int, int], float]]:
+        """Robots the greedy pass left without a frontier join taken ones (at most ``share`` each).
+
+        Eq. 5.2 already lets several robots work near one frontier (its utility drops with
+        every robot assigned); when there are fewer frontiers than robots, an idle robot is
+        better spent racing to the cheapest frontier than walking: whichever robot identifies
+        it first frees the others. Greedy on the lowest cost C, robots in ID order on ties.
+        """
+        n: dict[tuple[int, int], int] = {}
+        for pair in list(self.assigned.values()) + [c[1] for c in chosen]:
+            n[pair] = n.get(pair, 0) + 1
+        cand = sorted(
+            (c, r, f) for r in robots for f, c in costmaps[r].costs.items() if f in set(frontiers)
+        )
+        out: list[tuple[int, tuple[int, int], float]] = []
+        done: set[int] = set()
+        for c, r, f in cand:
+            if r in done or n.get(f, 0) >= self.share:
+                continue
+            out.append((r, f, -self.beta * c))
+            done.add(r)
+            n[f] = n.get(f, 0) + 1
+        return out
 
     # ------------------------------------------------------------------ step
     def step(self, tick: int, time: float, obs: Mapping[int, Observation]) -> MissionOutput:
@@ -287,10 +332,12 @@ class ExplorationMission(LandmarkComplexBuilder):
                 out.progress = 1.0
                 out.publish["landmark_complex"] = self.published(tick, final=True)
                 return out
+        # a walking robot is free too, every replan_every ticks, while frontiers wait for a robot
+        waiting = self.replan_every > 0 and tick % self.replan_every == 0 and self._has_untaken()
         free = [
             r for r in sorted(obs)
-            if obs[r].status not in ("depot", "failed") and r not in self.job_of and r in self.status
-            and obs[r].info.get("result") != 6.0
+            if obs[r].status not in ("depot", "failed") and r in self.status and obs[r].info.get("result") != 6.0
+            and (r not in self.job_of or (waiting and self.kind_of.get(r) == "walk"))
         ]
         if free:
             out.tasks = self._assign(tick, free)

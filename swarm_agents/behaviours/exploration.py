@@ -86,7 +86,12 @@ class ExplorationBehaviour(Behaviour):
     it with ``params["obstacle_window"]``), ``line_eps`` (rad, 0.3: touch with |θ_ab − π| below it →
     obstacle boundary), ``lost_limit`` (s, 10: phase 1 with no landmark of the target or of an earlier one in view →
     stuck), ``stall_time`` (s, 15: phase 1 without bearing-error progress → back to the
-    previous target, without skipping ahead for that long),
+    previous target, without skipping ahead for that long), ``home_eps`` (rad, 0.15: bearing
+    error at which a target counts as reached: on to the next one, or phase 2 at the last
+    target of an ``explore`` task even if a frontier landmark is not in view yet),
+    ``advance_limit`` (s, 20: phase 1 of ``explore`` reaching no later target for this long gives up →
+    stuck, and the coordinator plans a new route from where the robot is), ``pair_lost_limit``
+    (s, 5: phase 2 without both frontier landmarks in view for this long → stuck),
     ``stop_when_blind`` (false).
     """
 
@@ -103,9 +108,13 @@ class ExplorationBehaviour(Behaviour):
         self.line_eps = float(m.get("line_eps", 0.3))
         self.lost_limit = float(m.get("lost_limit", 10.0))
         self.stall_time = float(m.get("stall_time", 15.0))
+        self.home_eps = float(m.get("home_eps", 0.15))
+        self.advance_limit = float(m.get("advance_limit", 20.0))
+        self.pair_lost_limit = float(m.get("pair_lost_limit", 5.0))
         self.slide_memory = float(m.get("slide_memory", 3.0))
         self.slide_sign = 1.0
         self.t_contact = -math.inf
+        self.t_blocked: float | None = None
         self.stop_when_blind = bool(m.get("stop_when_blind", False))
         self.heading = float(rng.uniform(-math.pi, math.pi))
         self._signature: Any = None
@@ -127,11 +136,13 @@ class ExplorationBehaviour(Behaviour):
         self.t0 = None  # start of the current phase (sim time)
         self.t_task = None
         self.t_cross = -math.inf
+        self.t_pair = -math.inf
         self.was_left: bool | None = None
         self.memory: dict[int, float] = {}
         self.lost_since: float | None = None
         self.result: str | None = None
         self.no_skip_until = -math.inf
+        self.wp_best, self.t_advance = 0, math.inf if task is None else -math.inf
         self.best_err = math.inf
         self.t_progress = -math.inf
 
@@ -154,6 +165,7 @@ class ExplorationBehaviour(Behaviour):
         t = frame.time
         if self.t_task is None:
             self.t_task = t
+            self.t_advance = t
         if self.t0 is None:
             self.t0 = t
         if self.stop_when_blind and not world:
@@ -180,7 +192,7 @@ class ExplorationBehaviour(Behaviour):
         vx, vy = c * v_world[0] - s * v_world[1], s * v_world[0] + c * v_world[1]
         contacts = self._contacts(frame)
         if contacts and self.phase == "follow" and self.result is None and (vx or vy):
-            vx, vy = self._wall_follow(vx, vy, contacts, t)
+            vx, vy = self._wall_follow(vx, vy, contacts, t, self._robot_contacts(frame))
         elif contacts:
             vx, vy = slide_velocity((vx, vy), contacts)
         info: dict[str, float] = {"job": self.job, "n_landmarks": float(len(world))}
@@ -206,20 +218,48 @@ class ExplorationBehaviour(Behaviour):
         sides = tuple((world[b] - world[a]) % TWO_PI < math.pi for i, a in enumerate(srt) for b in srt[i + 1 :])
         return (ids, True, sides)
 
-    def _wall_follow(self, vx: float, vy: float, contacts: list[float], t: float) -> tuple[float, float]:
+    @staticmethod
+    def _robot_contacts(frame: SensorFrame) -> list[tuple[float, int]]:
+        """(sector centre, robot ID) of touch sectors in which a neighbour robot is seen (local frame)."""
+        n = len(frame.touch)
+        if n == 0:
+            return []
+        width = TWO_PI / n
+        out = []
+        for j, b in frame.neighbours:
+            k = int(math.floor((math.remainder(b, TWO_PI) + math.pi) / width)) % n
+            if j != BASE_ID and frame.touch[k]:
+                out.append((-math.pi + width * (k + 0.5), int(j)))
+        return out
+
+    def _wall_follow(
+        self, vx: float, vy: float, contacts: list[float], t: float, robots: list[tuple[float, int]] = ()
+    ) -> tuple[float, float]:
         """Slide along an obstacle in a remembered direction (local frame), phase 1 only.
 
         The side is chosen at the first contact from the controller's tangential component and
         kept while the contact lasts (and ``slide_memory`` s after), so the robot rounds an
         obstacle corner between two homes instead of stalling where the tangential component
         of eq. 2.8 changes sign; it flips when the chosen way is blocked too (a concave corner).
+        Two robots sliding into each other along a wall would push forever: the one with the
+        larger ID turns back at once, the other after ``slide_memory`` s of being blocked.
         """
         speed = math.hypot(vx, vy)
         n = _norm(sum((_unit(c) for c in contacts), np.zeros(2)))
+        if n @ np.array([vx, vy]) < 0.0:  # the controller leads away from the obstacle: leave it
+            return slide_velocity((vx, vy), contacts)
         tangent = np.array([-n[1], n[0]])
         if t - self.t_contact > self.slide_memory:
             self.slide_sign = 1.0 if tangent @ np.array([vx, vy]) >= 0 else -1.0
+            self.t_blocked = None
         self.t_contact = t
+        blocker = [j for c, j in robots if self.slide_sign * (tangent @ _unit(c)) > 0.5]
+        if blocker:
+            self.t_blocked = t if self.t_blocked is None else self.t_blocked
+            if self.robot_id > min(blocker) or t - self.t_blocked > self.slide_memory:
+                self.slide_sign, self.t_blocked = -self.slide_sign, None
+        else:
+            self.t_blocked = None
         for _ in range(2):
             v = self.slide_sign * speed * tangent
             ux, uy = slide_velocity((float(v[0]), float(v[1])), contacts)
@@ -242,6 +282,10 @@ class ExplorationBehaviour(Behaviour):
         self.heading, d = random_walk_step(self.heading, self.rng, dt, self.turn_sigma)
         return d * float(self.params.get("speed", 1.0))
 
+    def _need(self, k: int) -> int:
+        """Landmarks of waypoint k that must be in view to steer to it: n_l = 2 (§5.2.2)."""
+        return min(2, len(self.waypoints[k]))
+
     def _follow(self, world: Mapping[int, float], t: float) -> np.ndarray:
         vis = set(world)
         goal = self.goal if self.goal else (set(self.waypoints[-1]) if self.waypoints else set())
@@ -260,17 +304,23 @@ class ExplorationBehaviour(Behaviour):
             return np.zeros(2)
         reach = len(self.waypoints) - 1 if t >= self.no_skip_until else min(self.wp_i + 1, len(self.waypoints) - 1)
         for k in range(reach, self.wp_i, -1):  # skip ahead (§5.2.4)
-            need = min(2, len(self.waypoints[k]))
-            if len(vis & self.waypoints[k].keys()) >= need:
+            if len(vis & self.waypoints[k].keys()) >= self._need(k):
                 self._set_target(k, t)
                 break
         follow_time = float(self.params.get("follow_time", 0.0))
-        if follow_time > 0 and t - self.t_task > follow_time:
-            self.result = "stuck"
+        if self.wp_i > self.wp_best:
+            self.wp_best, self.t_advance = self.wp_i, t
+        if (follow_time > 0 and t - self.t_task > follow_time) or (
+            self.kind == "explore" and t - self.t_advance > self.advance_limit
+        ):
+            self.result = "stuck"  # the coordinator plans again from where the robot is now
             return np.zeros(2)
-        if not vis & self.waypoints[self.wp_i].keys():
-            # lost the target's landmarks: fall back to the latest earlier target still in view
-            back = [k for k in range(self.wp_i - 1, -1, -1) if vis & self.waypoints[k].keys()]
+        if len(vis & self.waypoints[self.wp_i].keys()) < self._need(self.wp_i):
+            # too few of the target's landmarks in view for eq. 2.8 (one landmark only turns the
+            # robot round it, often into the obstacle it just rounded): fall back to the latest
+            # earlier target with enough landmarks in view, else with any
+            back = [k for k in range(self.wp_i - 1, -1, -1) if len(vis & self.waypoints[k].keys()) >= self._need(k)]
+            back = back or [k for k in range(self.wp_i - 1, -1, -1) if vis & self.waypoints[k].keys()]
             if back:
                 self._set_target(back[0], t)
                 self.no_skip_until = t + self.stall_time
@@ -286,9 +336,24 @@ class ExplorationBehaviour(Behaviour):
             if k in world:
                 self.memory[k] = world[k]
         err = bearing_error(world, target)
+        last = self.wp_i == len(self.waypoints) - 1
+        stalled = t - self.t_progress > self.stall_time
+        if self.kind == "explore" and last and (err < self.home_eps or stalled):
+            # at the frontier's last home (or as near as it gets) without both frontier
+            # landmarks in view: phase 2 starts here, steering first towards the BLT bearings
+            # of the missing landmark (a home a little off the BLT row can miss one at range r)
+            for lid in self.pair:
+                if lid in target:
+                    self.memory.setdefault(lid, target[lid])
+            self.phase, self.t0 = "explore", t
+            return np.zeros(2)
+        if err < self.home_eps and not last and vis & self.waypoints[self.wp_i + 1].keys():
+            self._set_target(self.wp_i + 1, t)  # at this home: on to the next target
+            target = self.waypoints[self.wp_i]
+            err = bearing_error(world, target)
         if err < self.best_err - 0.02:
             self.best_err, self.t_progress = err, t
-        elif t - self.t_progress > self.stall_time and self.wp_i > 0:
+        elif stalled and self.wp_i > 0:
             # no progress (blocked by an obstacle?): back to the previous target, no skipping for a while
             self._set_target(self.wp_i - 1, t)
             self.no_skip_until = t + self.stall_time
@@ -311,6 +376,7 @@ class ExplorationBehaviour(Behaviour):
                 self.memory[lid] = world[lid]
         contacts = self._world_contacts(frame)
         if a in world and b in world:
+            self.t_pair = t
             th = frontier_side(world, a, b)
             left = th < math.pi
             if left and explored_inside(world):
@@ -335,6 +401,9 @@ class ExplorationBehaviour(Behaviour):
             bias = -(th - self.side_target) * towards
             self.heading, d = random_walk_step(self.heading, self.rng, dt, self.turn_sigma, bias, self.bias_weight)
             return d
+        if t - max(self.t0, self.t_pair) > self.pair_lost_limit:
+            self.result = "stuck"  # the pair is out of view too long: plan again from here
+            return np.zeros(2)
         known = [self.memory[lid] for lid in (a, b) if lid in self.memory]
         if known:  # steer back towards where the pair was last seen
             return _norm(sum((_unit(x) for x in known), np.zeros(2)))

@@ -1,0 +1,120 @@
+"""Phase-1 robustness and idle-robot assignment of landmark exploration (§5.2.3–5.2.4).
+
+Hand-built cases, each with the answer worked out by hand:
+
+* phase 1 falls back to an earlier target when fewer than n_l = 2 landmarks of the current
+  one are in view (eq. 2.8 on one landmark only circles it);
+* a robot at the last home of an ``explore`` task starts phase 2 even if one frontier
+  landmark is just out of range, heading first along that landmark's BLT bearing;
+* phase 2 without both frontier landmarks in view gives up ("stuck") after ``pair_lost_limit``;
+* phase 1 that reaches no later target for ``advance_limit`` gives up ("stuck");
+* two robots sliding into each other along a wall: the larger ID turns back;
+* with more free robots than frontiers, ``share`` lets idle robots join the cheapest taken
+  frontier, never more than ``share`` per frontier.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from coordinator.exploration.mission import ExplorationMission
+from swarm_agents.behaviours.exploration import RESULTS, ExplorationBehaviour
+from swarm_msgs import SensorFrame, Task
+
+CONFIG = {
+    "mission": {"publish_every": 0},
+    "sensing": {"r_v": 1.0, "landmark_range": 1.0, "landmark_delta": 0.577, "compass": True},
+    "robots": {"max_speed": 0.3, "radius": 0.05},
+}
+
+
+def frame(t: int, landmarks, touch=(False,) * 8, neighbours=()) -> SensorFrame:
+    return SensorFrame(0, t, 0.1 * t, landmarks=tuple(landmarks), compass=0.0, touch=touch, neighbours=tuple(neighbours))
+
+
+def test_follow_falls_back_when_one_landmark_of_the_target_is_left() -> None:
+    beh = ExplorationBehaviour(0, CONFIG, np.random.default_rng(0))
+    wps = (((1, 0.0), (2, 1.0), (3, 2.0)), ((3, 0.0), (4, 1.0), (5, 2.0)), ((5, 0.0), (6, 1.0), (7, 2.0)))
+    beh.on_task(Task(0, 1, "follow", waypoints=wps, ids=(6, 7), params={"job": 1.0}))
+    beh.step(frame(0, ((3, 0.3), (4, 1.2), (5, 2.1))), 0.1)
+    assert beh.wp_i == 1  # 3, 4, 5 of target 1 in view; only 5 of target 2
+    beh.step(frame(1, ((3, 0.3), (4, 1.2), (5, 2.1), (6, 1.1))), 0.1)
+    assert beh.wp_i == 2  # 5 and 6 of the last target: skip ahead
+    beh.step(frame(2, ((3, 0.3), (4, 1.2), (5, 2.1))), 0.1)
+    assert beh.wp_i == 1  # back to one landmark (5) of target 2: fall back to target 1 (three in view)
+
+
+def test_explore_starts_phase_two_at_the_last_home_and_heads_for_the_missing_landmark() -> None:
+    beh = ExplorationBehaviour(0, CONFIG, np.random.default_rng(0))
+    home = ((1, 0.0), (2, 1.5), (3, 3.0))
+    beh.on_task(Task(0, 1, "explore", waypoints=(home,), ids=(2, 3), params={"job": 1.0, "time_limit": 30.0}))
+    act = beh.step(frame(0, ((1, 0.02), (2, 1.52))), 0.1)  # at the home, landmark 3 just out of range
+    assert beh.phase == "explore"
+    act = beh.step(frame(1, ((1, 0.02), (2, 1.52))), 0.1)
+    # steering towards the remembered bearings of 2 (1.52) and 3 (BLT: 3.0): their bisector
+    want = math.atan2(math.sin(1.52) + math.sin(3.0), math.cos(1.52) + math.cos(3.0))
+    assert math.isclose(math.atan2(act.vy, act.vx), want, abs_tol=1e-6)
+
+
+def test_phase_two_gives_up_when_the_pair_stays_out_of_view() -> None:
+    beh = ExplorationBehaviour(0, {**CONFIG, "mission": {"pair_lost_limit": 2.0}}, np.random.default_rng(0))
+    beh.on_task(Task(0, 1, "explore", ids=(1, 2), params={"job": 3.0, "time_limit": 60.0}))
+    act = None
+    for t in range(19):
+        act = beh.step(frame(t, ((1, 0.0),)), 0.1)  # phase 2 at once (no waypoints), b never seen
+        assert "result" not in act.info, t
+    for t in range(19, 25):
+        act = beh.step(frame(t, ((1, 0.0),)), 0.1)
+    assert act.info["result"] == RESULTS["stuck"] and act.info["job"] == 3.0
+
+
+def test_phase_one_gives_up_without_advancing() -> None:
+    beh = ExplorationBehaviour(0, {**CONFIG, "mission": {"advance_limit": 3.0, "stall_time": 100.0}},
+                               np.random.default_rng(0))
+    wps = (((1, 0.0), (2, 1.0)), ((3, 0.0), (4, 1.0)))
+    beh.on_task(Task(0, 1, "explore", waypoints=wps, ids=(3, 4), params={"job": 2.0, "time_limit": 60.0}))
+    results = []
+    for t in range(40):  # the robot keeps seeing target 0 far off its home: never reaches target 1
+        act = beh.step(frame(t, ((1, 2.0), (2, -2.0))), 0.1)
+        results.append(act.info.get("result"))
+    assert results[25] is None and results[-1] == RESULTS["stuck"]
+
+
+def test_wall_follow_larger_id_turns_back_for_a_robot_in_the_way() -> None:
+    wall_north = 0.5 * math.pi  # contact straight up (+y); sliding along x
+    robot_east = 0.0
+    for rid, other, turns in ((5, 3, True), (3, 5, False)):
+        beh = ExplorationBehaviour(rid, CONFIG, np.random.default_rng(0))
+        # commanded velocity up and slightly east: slide east along the wall
+        vx, vy = beh._wall_follow(0.05, 0.3, [wall_north], 0.0)
+        assert vx > 0 and abs(vy) < 1e-9
+        vx, vy = beh._wall_follow(0.05, 0.3, [wall_north], 0.1, [(robot_east, other)])
+        assert (vx < 0) == turns, (rid, vx)
+
+
+def test_walls_are_left_when_the_controller_points_away() -> None:
+    beh = ExplorationBehaviour(0, CONFIG, np.random.default_rng(0))
+    vx, vy = beh._wall_follow(0.1, -0.3, [0.5 * math.pi], 0.0)  # wall up, controller down
+    assert (vx, vy) == (0.1, -0.3)
+
+
+def test_idle_robots_double_up_on_the_cheapest_frontier() -> None:
+    m = ExplorationMission({**CONFIG, "mission": {"share": 2}}, [0, 1, 2, 3], np.random.default_rng(0),
+                           complex_factory=lambda: None)
+    m.assigned = {0: (1, 2)}
+
+    class CM:
+        def __init__(self, costs):
+            self.costs = costs
+
+    costmaps = {1: CM({(1, 2): 3.0, (5, 6): 1.0}), 2: CM({(1, 2): 0.5, (5, 6): 2.0}), 3: CM({(1, 2): 0.2})}
+    out = m._double_up([1, 2, 3], [(1, 2), (5, 6)], costmaps, [])
+    # by cost: 3 -> (1,2) @0.2 fills it (robot 0 + 3 = share 2); 2 -> (5,6) @2.0; 1 -> (5,6) @1.0 first
+    got = {r: f for r, f, _ in out}
+    assert got == {3: (1, 2), 1: (5, 6), 2: (5, 6)}
+    counts = {}
+    for f in list(m.assigned.values()) + list(got.values()):
+        counts[f] = counts.get(f, 0) + 1
+    assert max(counts.values()) <= 2

@@ -59,7 +59,7 @@ def run_one(name: str, sigma: float | None, kill: float, seed: int, max_ticks: i
         run.step()
     res = _result(run)
     out: dict[str, Any] = {"scenario": name, "sigma": float(sc["sensing"]["sigma"]), "done": run.done,
-                           "ticks": run.world.tick, **_figures(res)}
+                           "ticks": run.world.tick, **_figures(res), "spacing": spacing(run)}
     if kill > 0 and run.done:
         rng = np.random.default_rng(seed)
         st = run.world.state()
@@ -70,7 +70,12 @@ def run_one(name: str, sigma: float | None, kill: float, seed: int, max_ticks: i
         run.done = False
         after_kill = _result(run)["coverage"]
         t_kill = run.world.tick
-        while run.world.tick < t_kill + limit and not run.done:
+        grace = 40  # ticks: the mission notices silent robots after 3 and re-checks K
+        while run.world.tick < t_kill + limit:
+            if run.world.tick < t_kill + grace:
+                run.done = False
+            elif run.done:
+                break
             run.step()
         res2 = _result(run)
         out.update({"killed": len(victims), "coverage_after_kill": after_kill,
@@ -125,6 +130,32 @@ def _coverage(wm: Any, xy: np.ndarray, r_v: float, res: float = 0.05) -> float:
     return float(seen.mean()) if len(pts) else 0.0
 
 
+def spacing(run: Any) -> dict[str, float]:
+    """Spacing of the deployed robots from the world's truth, in units of r_v.
+
+    ``nn``: each robot's distance to its nearest visible robot; ``edge``: the length of every
+    visibility link (a 1-simplex of the true Rips complex). A triangular lattice at spacing
+    r_v − ε has both close to 1; clutter shows as a low ``nn``.
+    """
+    r_v = float(run.sc["sensing"]["r_v"])
+    st = run.world.state()
+    live = np.asarray(st["deployed"]) & ~np.asarray(st["failed"])
+    pos = {int(i): np.asarray(p) for i, p, k in zip(st["ids"], st["xy"], live) if k}
+    frames = run.world.frames()
+    nn: list[float] = []
+    edge: list[float] = []
+    for i, p in pos.items():
+        d = {j: float(np.hypot(*(pos[j] - p))) / r_v for j, _ in frames[i].neighbours if j in pos}
+        if d:
+            nn.append(min(d.values()))
+            edge += [x for j, x in d.items() if j > i]
+    if not nn:
+        return {}
+    q = np.quantile(edge, [0.1, 0.5, 0.9]) if edge else [float("nan")] * 3
+    return {"nn_mean": float(np.mean(nn)), "nn_p10": float(np.quantile(nn, 0.1)), "edge_mean": float(np.mean(edge)),
+            "edge_p10": float(q[0]), "edge_median": float(q[1]), "edge_p90": float(q[2])}
+
+
 def _figures(res: dict[str, Any]) -> dict[str, Any]:
     c = res.get("coordinator", {})
     return {
@@ -160,6 +191,10 @@ def main(argv: list[str] | None = None) -> int:
                   f"hex={r['hex']} ratio={r['ratio']:.3f} ratio_necessary={r['ratio_necessary']:.3f} "
                   f"cycles={r['cycles']} reallocations={r['reallocations']} wall={r['wall_s']:.1f}s "
                   f"| dissertation: {PAPER.get(name, '-')}")
+            sp = r.get("spacing", {})
+            if sp:
+                print("  spacing / r_v: nearest neighbour mean {nn_mean:.3f} (p10 {nn_p10:.3f}), link length mean "
+                      "{edge_mean:.3f} (p10 {edge_p10:.3f}, median {edge_median:.3f}, p90 {edge_p90:.3f})".format(**sp))
             if "killed" in r:
                 print(f"  killed {r['killed']}: coverage {r['coverage_after_kill']:.4f} -> "
                       f"{r['coverage_refilled']:.4f} after {r['refill_ticks']} ticks "

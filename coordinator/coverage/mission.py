@@ -34,7 +34,7 @@ from swarm_msgs import BASE_ID, Observation, Task
 from .fence import Fence, fence_subcomplex, side_key
 from .planner import PushPlan, plan_push
 from .push import remap_sides, remap_vertices
-from .redundancy import greedy_redundant
+from .redundancy import filled_complex, greedy_redundant
 
 __all__ = ["CoverageMission"]
 
@@ -53,7 +53,11 @@ class CoverageMission(Mission):
     default 2σ), ``touch_rule`` ("both"), ``test_drive`` (0: the frontier robot's own move
     is the test drive; 1: a separate short drive first near obstacles), ``test_dist``
     (m, 0.35), ``keep_dist`` (fraction of r_v: a frontier robot blocked before this comes
-    back and the side goes to O, 0.5), ``scale`` (1: scale correction after each push),
+    back and the side goes to O, 0.8), ``scale`` (1: scale correction after each push),
+    ``scale_mode`` ("auto": no scale move when the frontier robot sees another robot ahead,
+    i.e. it filled a gap between robots rather than pushed into the unknown; "refs": always,
+    away from the side's two robots; "all": always, away from every robot in sight),
+    ``scale_min_resultant`` (0.3: no scale move with references all around),
     ``redundancy_h2`` (1), ``redundancy_greedy`` (1), ``max_hole`` (small convex holes of
     up to this many robots count as covered, 5; 0 = the dissertation's plain test).
     """
@@ -75,11 +79,13 @@ class CoverageMission(Mission):
         self.test_drive = bool(m.get("test_drive", 0))
         self.test_dist = float(m.get("test_dist", 0.35))
         self.do_scale = bool(m.get("scale", 1))
+        self.scale_mode = str(m.get("scale_mode", "auto"))
+        self.scale_min_resultant = float(m.get("scale_min_resultant", 0.3))
         self.use_h2 = bool(m.get("redundancy_h2", 1))
         self.max_hole = int(m.get("max_hole", 5))
         self.use_greedy = bool(m.get("redundancy_greedy", 1))
         r_v = float(sens.get("r_v", 1.0))
-        self.keep_dist = float(m.get("keep_dist", 0.5)) * r_v
+        self.keep_dist = float(m.get("keep_dist", 0.8)) * r_v
         self.depot: list[int] = sorted(robot_ids)
         self.deployed: set[int] = set()
         self.failed: set[int] = set()
@@ -297,6 +303,12 @@ class CoverageMission(Mission):
         sources = sorted(self.redundant & set(adj) - {self.source})
         new_robot: int | None = None
         if not sources:
+            if self.source is None and self.depot and self.pending_release is None:
+                # The source robot failed: the next robot from the depot takes its place.
+                logger.info("source robot lost: releasing %d at the source", self.depot[0])
+                self.pending_release = (self.depot[0], tick + 1)
+                self._goto_phase("settle")
+                return
             if self.source is None or self.source not in adj or not self.depot:
                 # Nothing to push with: wait (a redundant robot may show up) and re-check.
                 self._goto_phase("done")
@@ -397,7 +409,9 @@ class CoverageMission(Mission):
         plan = self.plan
         assert plan is not None
         if self.do_scale and plan.mover in self.deployed and plan.scale_refs:
-            out.tasks.append(self._task(plan.mover, "scale", ids=plan.scale_refs))
+            mode = {"refs": 0.0, "all": 1.0, "auto": 2.0}[self.scale_mode]
+            params = {"all_refs": mode, "min_resultant": self.scale_min_resultant} if mode else {}
+            out.tasks.append(self._task(plan.mover, "scale", ids=plan.scale_refs, **params))
         self._goto_phase("settle")
 
     def _update_redundant(self, R: Any, adj: Mapping[int, set[int]], bearings: Mapping[int, Mapping[int, float]],
@@ -409,7 +423,7 @@ class CoverageMission(Mission):
             try:
                 from coordinator.topology.relative import sufficient_set
 
-                kept = set(sufficient_set(R, fence.fence_edges))
+                kept = set(sufficient_set(filled_complex(R, fence), fence.fence_edges))
                 red = {int(v) for v in R.vertices()} - kept - protected
             except Exception as exc:  # noqa: BLE001 - a failed optimisation must not end the mission
                 logger.warning("sufficient_set failed (%s): greedy pass only", exc)

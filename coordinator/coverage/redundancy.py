@@ -19,11 +19,11 @@ opens no side keeps the coverage the complex certifies.
 
 from __future__ import annotations
 
-from typing import Iterable, Mapping, Set
+from typing import Any, Iterable, Mapping, Set
 
-from .fence import closed_by_small_hole, compute_exceptions, covered_sides
+from .fence import Fence, closed_by_small_hole, compute_exceptions, covered_sides
 
-__all__ = ["greedy_redundant", "uncovered_sides"]
+__all__ = ["greedy_redundant", "uncovered_sides", "filled_complex"]
 
 Bearings = Mapping[int, Mapping[int, float]]
 Adjacency = Mapping[int, Set[int]]
@@ -54,6 +54,42 @@ def uncovered_sides(
                 continue
             out.add((i, j, s))
     return out
+
+
+def filled_complex(R: Any, fence: Fence) -> Any:
+    """The Rips complex with every small convex hole of ``fence.closed`` filled by a fan.
+
+    The fence test counts a side closed by a convex cycle of 4–5 robots as covered
+    (:func:`.fence.closed_by_small_hole`), so that side is not in F; the hole is then a
+    1-cycle of R that bounds nothing and is not in F, and H2(R, F) has no class running
+    along the whole fence (§3.3.3 would keep every robot). Filling each such hole with the
+    triangles {c_0, c_k, c_(k+1)} of a fan (virtual 2-simplices, the hole being covered)
+    restores the fundamental class. R itself is not changed.
+
+    Parameters
+    ----------
+    R : SimplicialComplex
+        Rips complex (Algorithm 2).
+    fence : Fence
+        Output of :func:`.fence.fence_subcomplex`; ``fence.closed`` maps side keys to hole
+        cycles.
+
+    Returns
+    -------
+    SimplicialComplex
+        R itself when there is no hole, else a filled copy.
+    """
+    holes = {frozenset(c): tuple(c) for c in fence.closed.values()}
+    if not holes:
+        return R
+    K = R.copy()
+    verts = set(K.vertices())
+    for cyc in holes.values():
+        if not set(cyc) <= verts:
+            continue
+        for k in range(1, len(cyc) - 1):
+            K.add((cyc[0], cyc[k], cyc[k + 1]))
+    return K
 
 
 def greedy_redundant(

@@ -22,7 +22,11 @@ beacon, :data:`swarm_msgs.BASE_ID`) in its own frame, and touch sectors. The coo
 ``scale``
     Scale correction (§3.3.2): move away from the references ``ids`` (opposite to their
     mean bearing) until a link breaks, then back until every link has returned, plus a
-    margin ``eps`` (m).
+    margin ``eps`` (m). With ``all_refs`` = 1 every robot in sight at the start is a
+    reference; = 2 skips the move when a robot other than ``ids`` is in sight within ±60°
+    of the way out (a gap between robots, not the frontier); with ``min_resultant`` = ρ
+    the move is skipped when the mean resultant length of the reference bearings is below
+    ρ (references all around).
 ``hold`` / ``release``
     Stand still.
 
@@ -266,10 +270,35 @@ class CoverageBehaviour(Behaviour):
             return -ux * speed, -uy * speed
         return self._finish("arrived")
 
+    def _robot_ahead(self, bearings: dict[int, float]) -> bool:
+        """Is a robot other than the references within ±60° of the way out of the scale move?"""
+        mx = sum(math.cos(bearings[r]) for r in self.refs)
+        my = sum(math.sin(bearings[r]) for r in self.refs)
+        if math.hypot(mx, my) < 1e-6:
+            return True
+        out = math.atan2(-my, -mx)
+        return any(abs(math.remainder(b - out, 2 * math.pi)) < math.pi / 3
+                   for r, b in bearings.items() if r not in self.refs)
+
     def _scale(self, task: Task, bearings: dict[int, float], contacts: list[float]) -> tuple[float, float]:
+        p = task.params
         if self.phase == "start":
             self.refs = tuple(r for r in task.ids if r in bearings)
             if not self.refs:
+                return self._finish("arrived")
+            mode = float(p.get("all_refs", 0.0))
+            if mode == 2.0 and self._robot_ahead(bearings):
+                # A robot ahead: this is a gap between robots, not the frontier into the
+                # unknown that §3.3.2 has in mind; moving out would only close in on it.
+                return self._finish("arrived")
+            if mode == 1.0:
+                # Every robot in sight is a reference: the way out is away from all of them,
+                # and no link of the new place may break.
+                self.refs = tuple(sorted(bearings))
+            mx = sum(math.cos(bearings[r]) for r in self.refs)
+            my = sum(math.sin(bearings[r]) for r in self.refs)
+            if math.hypot(mx, my) < float(p.get("min_resultant", 0.0)) * len(self.refs):
+                # References all around: no way out that keeps them behind.
                 return self._finish("arrived")
             self.phase = "out"
         speed = min(self.max_speed, float(task.params.get("speed", self.scale_speed)))

@@ -24,6 +24,9 @@ def test_coverage_quick_terminates_with_full_coverage(procs, tmp_path):
     m = res["metrics"]
     assert m["coverage"] >= 0.99
     assert m["robots_used"] <= res["scenario"]["robots"]["count"]
+    # economy (§3.4.2): robots used against the hexagonal packing of the free area (seed 1
+    # uses 10 for 9; the spacing near r_v comes from the scale correction of §3.3.2)
+    assert m["robots_used"] <= 1.5 * m["hex_packing_count"]
     assert res["runtime"]["missed_cmds"] == 0
     assert pids_in_session(p.pid) == []
     # the same seed in-process gives the very same final state

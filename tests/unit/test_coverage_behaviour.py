@@ -98,6 +98,27 @@ def test_scale_correction_ends_just_inside_the_visibility_radius():
     assert 0.93 < d <= 1.0
 
 
+def test_scale_auto_moves_out_at_the_frontier_but_not_towards_a_robot_ahead():
+    # At the frontier (nothing ahead) the auto mode is the plain scale correction.
+    refs = {1: (0.0, 0.0), 2: (0.8, 0.0)}
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="scale", ids=(1, 2), params={"n": 1.0, "all_refs": 2.0}))
+    x, act = simulate(beh, (0.4, 0.5), 0.7, refs, 600)
+    assert act.status == "arrived"
+    assert 0.93 < max(np.hypot(*(x - np.asarray(p))) for p in refs.values()) <= 1.0
+    # In a gap with robot 3 ahead, the plain move would end 0.38 m from it; auto stays put.
+    gap = {**refs, 3: (0.4, 1.3)}
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="scale", ids=(1, 2), params={"n": 1.0}))
+    x_plain, _ = simulate(beh, (0.4, 0.5), 0.7, gap, 600)
+    assert np.hypot(*(x_plain - np.asarray(gap[3]))) < 0.45
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    beh.on_task(Task(robot_id=0, seq=1, kind="scale", ids=(1, 2), params={"n": 1.0, "all_refs": 2.0}))
+    x_auto, act = simulate(beh, (0.4, 0.5), 0.7, gap, 600)
+    assert act.status == "arrived"
+    assert np.allclose(x_auto, (0.4, 0.5))
+
+
 def test_openloop_test_drive_comes_back_and_reports_the_obstacle():
     heading = 0.3
     beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))

@@ -173,3 +173,16 @@ def test_a_failed_robot_opens_a_hole_that_is_refilled():
     assert victim in after["failed"]
     assert after["cycles"] > before["cycles"]
     assert after["done"] and world.coverage() >= 0.99
+
+
+def test_a_failed_source_robot_is_replaced_from_the_depot():
+    world, mission, behs = _setup(20, 3, W=2.2, H=1.6)
+    assert run(world, mission, behs, 4000)
+    src = mission.source
+    used = sum(world.deployed.values())
+    assert run(world, mission, behs, 3000, kill_at=world.tick + 1, kill=[src])
+    after = mission.summary()
+    assert src in after["failed"]
+    assert mission.source is not None and mission.source != src
+    assert sum(world.deployed.values()) > used  # a new robot entered at the source
+    assert after["done"] and world.coverage() >= 0.99

@@ -46,14 +46,18 @@ def bench(n: int, ticks: int, out: Path) -> dict[str, float]:
     p = subprocess.Popen(argv, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     pids_file = out / run_id / "pids.json"
     pss: list[int] = []
-    sampled = False
     while p.poll() is None:
-        if not sampled and pids_file.exists():
-            time.sleep(3.0 + n / 100)
-            pids = json.loads(pids_file.read_text())
-            pss = [v for k, pid in pids.items() if k.startswith("agent") and (v := pss_kb(pid)) is not None]
-            sampled = True
-        time.sleep(0.2)
+        # sample every half second once every process is up; keep the last sample that
+        # found all N agents (a short run may end before a single fixed-delay sample)
+        if pids_file.exists():
+            try:
+                pids = json.loads(pids_file.read_text())
+            except ValueError:
+                pids = {}
+            now = [v for k, pid in pids.items() if k.startswith("agent") and (v := pss_kb(pid)) is not None]
+            if len(now) == n:
+                pss = now
+        time.sleep(0.5)
     wall = time.monotonic() - t0
     err = p.stderr.read().decode() if p.stderr else ""
     res = json.loads((out / run_id / "result.json").read_text())

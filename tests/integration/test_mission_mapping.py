@@ -15,7 +15,9 @@ import pytest
 from tests.conftest import pids_in_session
 
 
-@pytest.mark.slow  # not yet reliable: 4 of seeds 1..6 pass in-process (seed 1 does; helper report mapping2)
+# The scenario's seed 1 passes the truth check; over seeds 1-10 only 3 do (README, Mapping).
+# Lockstep makes the run deterministic, so this is a regression test of seed 1, not a
+# claim about the pass rate. About 50 s.
 @pytest.mark.timeout(900)
 def test_mapping_quick_builds_a_gvg_with_the_right_topology(procs, tmp_path):
     p = procs.swarm("run", "mapping-quick", "--out", str(tmp_path), "--run-id", "mq", "--quiet")

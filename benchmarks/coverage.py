@@ -8,9 +8,13 @@ cycles vs 82 robots ideal). Maps are the catalogue's "open-rect" (9.5 m × 7.1 m
 from the 78-robot caption) and "structured" (10 m × 8.7 m, four rectangles, rebuilt from
 the 82-robot caption).
 
+``coverage_by_necessary`` is the world's true coverage by the robots the coordinator did
+not call redundant (§3.3.3), the check behind ``ratio_necessary``.
+
 Options: ``--scenarios`` (default quick, open, structured), ``--sigma`` list of bearing
 noise values (rad; default the scenario's), ``--kill`` fraction of robots killed after
-coverage, after which the run continues until the hole is refilled (§3.4.1).
+coverage, after which the run continues until the hole is refilled (§3.4.1);
+``--kill-from necessary`` picks them among the non-redundant robots only.
 
     python benchmarks/coverage.py --scenarios coverage-quick --sigma 0 0.0436 0.0873 --kill 0.1
 """
@@ -42,7 +46,7 @@ def _register() -> None:
 
 
 def run_one(name: str, sigma: float | None, kill: float, seed: int, max_ticks: int | None,
-            codec: bool = False) -> dict[str, Any]:
+            codec: bool = False, kill_from: str = "all") -> dict[str, Any]:
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
 
@@ -59,12 +63,18 @@ def run_one(name: str, sigma: float | None, kill: float, seed: int, max_ticks: i
         run.step()
     res = _result(run)
     out: dict[str, Any] = {"scenario": name, "sigma": float(sc["sensing"]["sigma"]), "done": run.done,
-                           "ticks": run.world.tick, **_figures(res), "spacing": spacing(run)}
+                           "ticks": run.world.tick, **_figures(res), "spacing": spacing(run),
+                           "coverage_necessary": necessary_coverage(run, res)}
     if kill > 0 and run.done:
         rng = np.random.default_rng(seed)
         st = run.world.state()
         live = [int(r) for r, d, f in zip(st["ids"], st["deployed"], st["failed"]) if d and not f]
-        victims = rng.choice(live, size=max(1, int(round(kill * len(live)))), replace=False)
+        n_kill = max(1, int(round(kill * len(live))))
+        if kill_from == "necessary":
+            # Only robots the coordinator did not call redundant: every one of them leaves a hole.
+            redundant = set(res.get("coordinator", {}).get("redundant", []))
+            live = [r for r in live if r not in redundant]
+        victims = rng.choice(live, size=min(n_kill, len(live)), replace=False)
         for r in victims:
             run.kill(int(r))
         run.done = False
@@ -105,6 +115,26 @@ def _result(run: Any) -> dict[str, Any]:
     return {"coverage": _coverage(wm, xy, r_v), "robots_used": len(ids), "robots_necessary": necessary,
             "hex_packing_count": hexn, "ratio_used_to_hex": len(ids) / hexn,
             "ratio_necessary_to_hex": necessary / hexn, "coordinator": summary}
+
+
+def necessary_coverage(run: Any, res: dict[str, Any]) -> float:
+    """True coverage by the robots the coordinator did not call redundant (§3.3.3).
+
+    The check behind ``ratio_necessary``: the world's truth judges the swarm without the
+    redundant robots, so a redundancy set that opened a hole shows here.
+    """
+    redundant = set(res.get("coordinator", {}).get("redundant", []))
+    st = run.world.state()
+    keep = [k for k, (i, d, f) in enumerate(zip(st["ids"], st["deployed"], st["failed"]))
+            if d and not f and int(i) not in redundant]
+    xy = np.asarray(st["xy"])[keep]
+    r_v = float(run.sc["sensing"]["r_v"])
+    try:
+        from world_server.truth.coverage import coverage_fraction
+
+        return float(coverage_fraction(run.map, xy, r_v))
+    except ModuleNotFoundError:
+        return _coverage(run.map, xy, r_v)
 
 
 def _coverage(wm: Any, xy: np.ndarray, r_v: float, res: float = 0.05) -> float:
@@ -175,6 +205,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenarios", nargs="+", default=["coverage-quick", "coverage-open", "coverage-structured"])
     ap.add_argument("--sigma", nargs="+", type=float, default=[None])
     ap.add_argument("--kill", type=float, default=0.0)
+    ap.add_argument("--kill-from", choices=["all", "necessary"], default="all",
+                    help="kill among all deployed robots or only the non-redundant ones")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--max-ticks", type=int, default=None)
     args = ap.parse_args(argv)
@@ -182,13 +214,14 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.scenarios:
         for sigma in args.sigma:
             try:
-                r = run_one(name, sigma, args.kill, args.seed, args.max_ticks)
+                r = run_one(name, sigma, args.kill, args.seed, args.max_ticks, kill_from=args.kill_from)
             except (KeyError, ValueError) as exc:
                 print(f"{name}: {exc}", file=sys.stderr)
                 return 2
             print(f"{name} sigma={r['sigma']:.4f} done={r['done']} ticks={r['ticks']} "
                   f"coverage={r['coverage']:.4f} robots={r['robots_used']} necessary={r['robots_necessary']} "
                   f"hex={r['hex']} ratio={r['ratio']:.3f} ratio_necessary={r['ratio_necessary']:.3f} "
+                  f"coverage_by_necessary={r['coverage_necessary']:.4f} "
                   f"cycles={r['cycles']} reallocations={r['reallocations']} wall={r['wall_s']:.1f}s "
                   f"| dissertation: {PAPER.get(name, '-')}")
             sp = r.get("spacing", {})

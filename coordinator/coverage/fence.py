@@ -204,9 +204,12 @@ def closed_by_small_hole(
 
     The cycle i → j → … → i runs on side σ, and at every vertex v the turn from the next
     vertex to the previous one has the sign σ (all interior angles < π, read from v's own
-    bearings). Every side is a 1-simplex, so shorter than r_v, and a convex polygon of k ≤ 5
-    such sides lies within r_v of its vertices (r_v / (2 sin(π/k)) ≤ 0.85 r_v for the
-    regular k-gon): the hole is covered although no 2-simplex fills it. Robots in
+    bearings). Every side is a 1-simplex, so shorter than r_v, and a convex polygon of k ≤ 6
+    such sides lies within r_v of its vertices: a point p inside at more than r_v from two
+    consecutive vertices sees the side between them (< r_v) under less than π/3 (law of
+    cosines), and the k ≤ 6 sides seen from p add up to 2π, so no such p exists (the regular
+    hexagon is the limit; r_v / (2 sin(π/k)) ≤ 0.85 r_v for k ≤ 5 leaves a margin for
+    noise). The hole is covered although no 2-simplex fills it. Robots in
     ``exclude`` (touching obstacles) may not be on the cycle, since an obstacle corner could
     poke into it.
     """

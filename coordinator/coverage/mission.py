@@ -59,7 +59,10 @@ class CoverageMission(Mission):
     away from the side's two robots; "all": always, away from every robot in sight),
     ``scale_min_resultant`` (0.3: no scale move with references all around),
     ``redundancy_h2`` (1), ``redundancy_greedy`` (1), ``max_hole`` (small convex holes of
-    up to this many robots count as covered, 5; 0 = the dissertation's plain test).
+    up to this many robots count as covered, 5; 0 = the dissertation's plain test),
+    ``final_max_hole`` (the same bound for the redundancy pass at termination, default
+    ``max_hole``; up to 6 is safe, see :func:`.fence.closed_by_small_hole`),
+    ``redundancy_max_hole`` (the same for the periodic passes, default ``max_hole``).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -83,6 +86,8 @@ class CoverageMission(Mission):
         self.scale_min_resultant = float(m.get("scale_min_resultant", 0.3))
         self.use_h2 = bool(m.get("redundancy_h2", 1))
         self.max_hole = int(m.get("max_hole", 5))
+        self.final_max_hole = int(m.get("final_max_hole", self.max_hole))
+        self.redundancy_max_hole = int(m.get("redundancy_max_hole", self.max_hole))
         self.use_greedy = bool(m.get("redundancy_greedy", 1))
         r_v = float(sens.get("r_v", 1.0))
         self.keep_dist = float(m.get("keep_dist", 0.8)) * r_v
@@ -285,21 +290,23 @@ class CoverageMission(Mission):
         }
         if not fence.frontier_sides():
             if not self.done:
-                self._update_redundant(R, adj, bearings, fence)
+                # §3.3.3 at termination: the robots the final coverage does not need. A hole
+                # of up to ``final_max_hole`` robots is covered (closed_by_small_hole).
+                self._update_redundant(R, adj, bearings, fence, max_hole=self.final_max_hole)
                 logger.info("coverage done after %d cycles, %d robots", self.cycles, len(self.deployed))
             self.done = True
             self._goto_phase("done")
             return
         self.done = False
         if self.redundancy_every > 0 and self.cycles % self.redundancy_every == 0:
-            self._update_redundant(R, adj, bearings, fence)
+            self._update_redundant(R, adj, bearings, fence, max_hole=self.redundancy_max_hole)
         if self.redundant:
             # Re-check the remembered redundant robots on the current complex: pushes since
             # they were found may have made some of them necessary.
             touching = {v for v, d in self.touch.items() if d}
             self.redundant = greedy_redundant(
                 adj, bearings, fence.frontier_vertices | fence.obstacle_vertices, {self.source} | set(self.waiting),
-                candidates=sorted(self.redundant & set(adj)), max_hole=self.max_hole, no_hole=touching)
+                candidates=sorted(self.redundant & set(adj)), max_hole=self.redundancy_max_hole, no_hole=touching)
         sources = sorted(self.redundant & set(adj) - {self.source})
         new_robot: int | None = None
         if not sources:
@@ -415,8 +422,12 @@ class CoverageMission(Mission):
         self._goto_phase("settle")
 
     def _update_redundant(self, R: Any, adj: Mapping[int, set[int]], bearings: Mapping[int, Mapping[int, float]],
-                          fence: Fence) -> None:
-        """Redundant robots (§3.3.3): relative H2 first, then the fence-preserving greedy pass."""
+                          fence: Fence, max_hole: int | None = None) -> None:
+        """Redundant robots (§3.3.3): relative H2 first, then the fence-preserving greedy pass.
+
+        ``max_hole`` overrides the small-hole bound of the greedy pass (default ``self.max_hole``).
+        """
+        max_hole = self.max_hole if max_hole is None else max_hole
         protected = {self.source} | set(self.waiting)
         red: set[int] = set()
         if self.use_h2:
@@ -431,7 +442,7 @@ class CoverageMission(Mission):
             sub = {v: set(n) - red for v, n in adj.items() if v not in red}
             touching = {v for v, d in self.touch.items() if d}
             red |= greedy_redundant(sub, bearings, fence.frontier_vertices | fence.obstacle_vertices, protected,
-                                    max_hole=self.max_hole, no_hole=touching)
+                                    max_hole=max_hole, no_hole=touching)
         self.redundant = red
 
     def summary(self) -> dict[str, Any]:

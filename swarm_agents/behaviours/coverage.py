@@ -62,7 +62,10 @@ class CoverageBehaviour(Behaviour):
     Mission parameters read from ``config["mission"]`` (all optional): ``homing_gain``
     (1/s, default 1.5), ``arrive_tol`` (rad, 0.03), ``arrive_ticks`` (6), ``stall_ticks``
     (50), ``goto_timeout`` (s, 90), ``bearing_filter`` (EMA weight of a new bearing, 0.5),
-    ``scale_speed`` (m/s, 0.08), ``scale_eps`` (m, 0.03), ``scale_max`` (m, 0.8).
+    ``scale_speed`` (m/s, 0.08), ``scale_eps`` (m, 0.03), ``scale_max`` (m, 0.8),
+    ``arrive_noise`` (0: off; c > 0 raises ``arrive_tol`` to at least c times the noise floor
+    of the filtered bearings, see :meth:`noise_floor`), ``scale_eps_sigma`` (0: off; c > 0
+    raises ``scale_eps`` to at least c σ r_v).
     """
 
     def __init__(self, robot_id: int, config: Mapping[str, Any], rng: np.random.Generator) -> None:
@@ -78,8 +81,37 @@ class CoverageBehaviour(Behaviour):
         self.scale_speed = float(m.get("scale_speed", 0.08))
         self.scale_eps = float(m.get("scale_eps", 0.03))
         self.scale_max = float(m.get("scale_max", 0.8))
+        sigma = float((config.get("sensing", {}) or {}).get("sigma", 0.0))
+        c_noise = float(m.get("arrive_noise", 0.0))
+        if c_noise > 0.0:
+            # With σ = π/36 the filtered bearings scatter by ~0.033 rad at rest, more than the
+            # 0.03 rad tolerance: "arrived" then waits for the stall rules (≥ 2.5 s more per
+            # goto, and a push waits for its slowest robot). A tolerance below the noise
+            # floor buys no accuracy, so it is raised to c times that floor.
+            self.tol = max(self.tol, c_noise * self.noise_floor(sigma, 0.5 * self.alpha))
+        c_eps = float(m.get("scale_eps_sigma", 0.0))
+        if c_eps > 0.0:
+            # Scale correction (§3.3.2) margin: every later push re-places this robot from
+            # bearings of noise σ over distances ≈ r_v, i.e. with position errors of order σ r_v
+            # (measured 4-7 cm at σ = π/36). A link left only 3 cm inside r_v then breaks after
+            # a push or two, the Rips complex gets a hole and a robot is spent on refilling it;
+            # a margin of c σ r_v keeps the link.
+            r_v = float((config.get("sensing", {}) or {}).get("r_v", 1.0))
+            self.scale_eps = max(self.scale_eps, c_eps * sigma * r_v)
         self._filt: dict[int, tuple[float, float]] = {}
         self._reset_task_state()
+
+    @staticmethod
+    def noise_floor(sigma: float, a: float) -> float:
+        """Standard deviation (rad) of a bearing of noise σ after the EMA filter of weight a.
+
+        A stationary EMA y ← (1 − a) y + a x of white noise of variance σ² has variance
+        σ² a / (2 − a); :meth:`_filter` uses a/2 near the goal.
+
+        >>> round(CoverageBehaviour.noise_floor(0.1, 0.25), 4)
+        0.0378
+        """
+        return sigma * math.sqrt(a / (2.0 - a)) if 0.0 < a < 2.0 else sigma
 
     # ------------------------------------------------------------------ bookkeeping
     def _reset_task_state(self) -> None:

@@ -145,3 +145,49 @@ def test_goto_without_any_reference_in_sight_gives_up():
     beh.on_task(Task(robot_id=0, seq=1, kind="goto", waypoints=(((7, 0.0), (8, 1.0)),), params={"n": 1.0}))
     x, act = simulate(beh, (0.0, 0.0), 0.0, {7: (5.0, 0.0), 8: (0.0, 5.0)}, 100)
     assert act.status == "stuck" and np.hypot(*x) == 0.0
+
+
+def test_noise_aware_tolerance_and_scale_margin_are_opt_in():
+    # Defaults (other callers, e.g. the mapping behaviour) are unchanged by σ.
+    noisy = {**CFG, "sensing": {"r_v": 1.0, "n_touch": 8, "sigma": math.pi / 36}}
+    plain = CoverageBehaviour(0, noisy, np.random.default_rng(0))
+    assert plain.tol == pytest.approx(0.03) and plain.scale_eps == pytest.approx(0.03)
+    cfg = {**noisy, "mission": {"arrive_noise": 1.5, "scale_eps_sigma": 1.15}}
+    beh = CoverageBehaviour(0, cfg, np.random.default_rng(0))
+    floor = CoverageBehaviour.noise_floor(math.pi / 36, 0.25)
+    assert beh.tol == pytest.approx(1.5 * floor) and beh.tol > 0.03
+    assert beh.scale_eps == pytest.approx(1.15 * math.pi / 36)
+    # At σ = 0 both rules leave the configured values alone.
+    calm = CoverageBehaviour(0, {**cfg, "sensing": {"r_v": 1.0, "sigma": 0.0}}, np.random.default_rng(0))
+    assert calm.tol == pytest.approx(0.03) and calm.scale_eps == pytest.approx(0.03)
+
+
+def test_noise_floor_matches_the_filtered_scatter():
+    # The EMA of white noise of σ = π/36 at rest scatters by noise_floor(σ, a).
+    rng = np.random.default_rng(3)
+    a, y, ys = 0.25, 0.0, []
+    for x in rng.normal(0.0, math.pi / 36, 20000):
+        y = (1 - a) * y + a * x
+        ys.append(y)
+    assert np.std(ys[100:]) == pytest.approx(CoverageBehaviour.noise_floor(math.pi / 36, a), rel=0.05)
+
+
+def test_goto_with_noise_aware_tolerance_arrives_sooner_at_sigma_pi_36():
+    refs = {1: (0.0, 0.0), 2: (0.8, 0.0), 3: (-0.3, 0.5)}
+    goal = np.array((0.4, 0.6))
+    noisy = {**CFG, "sensing": {"r_v": 1.0, "n_touch": 8, "sigma": math.pi / 36}}
+    times, errs = {}, {}
+    for c in (0.0, 1.5):
+        t_all, e_all = [], []
+        for seed in range(6):
+            cfg = {**noisy, "mission": {"arrive_noise": c}}
+            beh = CoverageBehaviour(0, cfg, np.random.default_rng(seed))
+            beh.on_task(Task(robot_id=0, seq=1, kind="goto", waypoints=(desired_at(goal, 0.3, refs),),
+                             params={"n": 1.0}))
+            x, act = simulate(beh, goal + np.array([0.12, -0.1]), 0.3, refs, 900, sigma=math.pi / 36, seed=seed)
+            assert act.status == "arrived"
+            t_all.append(beh.t_task)
+            e_all.append(np.hypot(*(x - goal)))
+        times[c], errs[c] = np.mean(t_all), np.mean(e_all)
+    assert times[1.5] < times[0.0]
+    assert errs[1.5] < 0.06

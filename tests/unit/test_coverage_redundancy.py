@@ -70,3 +70,30 @@ def test_greedy_removal_keeps_every_side_covered():
     f2 = fence_subcomplex(adj2, b2, max_hole=5)
     assert {h.key for h in f2.half_edges} == {h.key for h in fence.half_edges}
 
+
+
+def _triangular_patch(spacing=0.9, rows=5, cols=6):
+    pos = {}
+    for r in range(rows):
+        for c in range(cols):
+            pos[r * cols + c] = (spacing * (c + 0.5 * (r % 2)), spacing * math.sqrt(3) / 2 * r)
+    return pos
+
+
+def test_hexagonal_ring_is_covered_so_its_centre_is_redundant_only_with_max_hole_6():
+    pos = _triangular_patch()
+    b, adj = sense(pos, headings={i: 0.37 * i for i in pos})
+    fence = fence_subcomplex(adj, b, max_hole=5)
+    fv = fence.frontier_vertices | fence.obstacle_vertices
+    # Second neighbours are 0.9 √3 = 1.56 apart: a removed vertex leaves a 6-ring, which the
+    # 4-5 cycle rule does not close.
+    assert greedy_redundant(adj, b, fv, max_hole=5) == set()
+    red = greedy_redundant(adj, b, fv, max_hole=6)
+    assert red and not red & fv
+    assert all(not (adj[u] & red) for u in red)  # two neighbours never both go (an 8-ring)
+    # Truth: every point of the patch's hull is still within r_v of a kept robot.
+    keep = np.array([p for i, p in pos.items() if i not in red])
+    rng = np.random.default_rng(0)
+    pts = rng.uniform((0.45, 0.0), (4.5, 3.12), (4000, 2))
+    d = np.min(np.hypot(pts[:, None, 0] - keep[None, :, 0], pts[:, None, 1] - keep[None, :, 1]), axis=1)
+    assert d.max() < 1.0

@@ -21,7 +21,13 @@ structure" is the ``structured`` catalogue map (10 m × 8.7 m, 4 rectangular obs
 at δ = r/√3. One iteration = one tick (one motion and one measurement per robot).
 
 Completion ρ: share of free-space samples whose noise-free visible-landmark set is a simplex
-of the built complex (``coordinator.exploration.metrics``).
+of the built complex (``coordinator.exploration.metrics``). Printed next to it, never used for
+acceptance: the share of free space under the geometric realization of the complex (convex
+hulls of its free simplices at the true landmark positions, the §5.3.2 wording), which is
+lower here because the hulls stop short of the walls.
+
+``--set KEY=VALUE`` overrides scenario keys for the proposed method (e.g. ``mission.beta=1``);
+keys outside ``mission.`` apply to the random-walk baseline too.
 
 Usage: ``nice -n 10 python benchmarks/exploration.py --study completion --trials 10 --workers 2``
 """
@@ -109,6 +115,8 @@ class Truth:
         r = float(run.sc["sensing"]["landmark_range"])
         self.sets = visible_sets(run.map, ids, xy, free_samples(run.map, n, np.random.default_rng(seed)), r)
         self.n_holes = int(run.map.n_holes)
+        self.map = run.map
+        self.xy_of = {int(i): (float(p[0]), float(p[1])) for i, p in zip(ids, xy)}
 
     def rho(self, lc: Any) -> float:
         return completion(self.sets, free_simplices(lc))
@@ -120,7 +128,25 @@ class Truth:
         rho = completion(self.sets, free)
         b1 = complex_beta1(SimplicialComplex(free, max_dim=2)) if free else 0
         kappa = hole_ratio(b1, self.n_holes)
-        return {"rho": rho, "beta1": b1, "kappa": kappa, "acc": accuracy(rho, kappa)}
+        return {"rho": rho, "beta1": b1, "kappa": kappa, "acc": accuracy(rho, kappa), "rho_geo": self.rho_geo(free)}
+
+    def rho_geo(self, free: list[frozenset]) -> float:
+        """Share of free space under the geometric realization of the complex (§5.3.2 wording).
+
+        A second, looser reading of completion, reported next to ρ and never used for
+        acceptance: the union of the convex hulls of the free simplices (true landmark
+        positions, the dissertation's Figs 5.9–5.11 drawing), clipped to free space, over the
+        free area. ρ itself (exact visible set is a simplex) also needs every cell of the
+        arrangement of sensing discs to have been visited.
+        """
+        import shapely
+        from shapely.ops import unary_union
+
+        hulls = [shapely.MultiPoint([self.xy_of[i] for i in s]).convex_hull for s in free if len(s) >= 3]
+        if not hulls:
+            return 0.0
+        poly = self.map.polygon
+        return float(unary_union(hulls).intersection(poly).area / poly.area)
 
 
 # ----------------------------------------------------------------------------- runs
@@ -131,9 +157,30 @@ def run_until(run: InprocRun, limit: int, stop=None, every: int = 50) -> None:
             break
 
 
+OVERRIDES: dict[str, Any] = {}
+"""Scenario overrides of ``--set`` (e.g. ``mission.beta=1``), for every proposed-method run;
+keys outside ``mission.`` also apply to the random-walk baseline."""
+
+
+def parse_set(items: list[str]) -> dict[str, Any]:
+    """``key=value`` strings to overrides; values parsed as JSON when they can be (numbers, true).
+
+    >>> parse_set(["mission.beta=1", "map.name=office"])
+    {'mission.beta': 1, 'map.name': 'office'}
+    """
+    out: dict[str, Any] = {}
+    for it in items:
+        key, _, val = it.partition("=")
+        try:
+            out[key] = json.loads(val)
+        except json.JSONDecodeError:
+            out[key] = val
+    return out
+
+
 def exploration_run(name: str, seed: int, robots: int | None = None, samples: int = 2000,
                     overrides: dict[str, Any] | None = None, trace: bool = False) -> dict[str, Any]:
-    ov = {"run.seed": seed, **(overrides or {})}
+    ov = {"run.seed": seed, **OVERRIDES, **(overrides or {})}
     if robots is not None:
         ov["robots.count"] = robots
     sc = load_scenario(name, ov)
@@ -187,7 +234,8 @@ def study_completion(args: argparse.Namespace) -> dict[str, Any]:
         for r in pool_map(_completion_trial, jobs, args.workers):
             n, rho_p, it_p = PAPER.get(name, (0, float("nan"), 0))
             print(f"{name:<22}{r['robots']:>4}{r['landmarks']:>6}{r['ticks']:>8}{it_p:>7}{r['rho']:>7.3f}{rho_p:>7.3f}"
-                  f"{r['beta1']:>6}{r['kappa']:>7.2f}{r['acc']:>6.2f}{str(r['done']):>6}  (seed {r['seed']}, {r['wall_s']:.0f} s)")
+                  f"{r['beta1']:>6}{r['kappa']:>7.2f}{r['acc']:>6.2f}{str(r['done']):>6}  (seed {r['seed']}, {r['wall_s']:.0f} s, "
+                  f"geometric realization {r['rho_geo']:.3f})")
             sys.stdout.flush()
             rows.append(r)
     for name in args.scenarios:
@@ -199,7 +247,8 @@ def study_completion(args: argparse.Namespace) -> dict[str, Any]:
                   f"rho {mean_sd([r['rho'] for r in rs])} (paper {rho_p}), ticks {mean_sd([r['ticks'] for r in rs])} "
                   f"(paper {it_p}), beta1 {mean_sd([r['beta1'] for r in rs])} (obstacles {holes}; equal in "
                   f"{sum(r['beta1'] == holes for r in rs)}/{len(rs)}), kappa {mean_sd([r['kappa'] for r in rs])}, "
-                  f"Acc {mean_sd([r['acc'] for r in rs])}, done {sum(r['done'] for r in rs)}/{len(rs)}")
+                  f"Acc {mean_sd([r['acc'] for r in rs])}, done {sum(r['done'] for r in rs)}/{len(rs)}; "
+                  f"geometric-realization share {mean_sd([r['rho_geo'] for r in rs])} (not rho)")
     return {"completion": rows}
 
 
@@ -274,7 +323,8 @@ def _random_trial(job: tuple[str, int, int, float]) -> dict[str, Any]:
     name, seed, samples, cap_factor = job
     p = exploration_run(name, seed, samples=samples, trace=True)
     target = p["rho"]
-    sc = load_scenario(name, {"run.seed": seed, "run.mission": "exploration-random"})
+    base = {k: v for k, v in OVERRIDES.items() if not k.startswith("mission.")}
+    sc = load_scenario(name, {**base, "run.seed": seed, "run.mission": "exploration-random"})
     run = InprocRun(sc)
     truth = p["_truth"]
     curve: list[tuple[int, float]] = []
@@ -355,7 +405,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cap-factor", type=float, default=10.0, help="random walk stops at this many times the proposed ticks")
     ap.add_argument("--out", default="benchmarks/out", help="folder for figures and saved complexes")
     ap.add_argument("--json", default="", help="also write the figures to this JSON file")
+    ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="scenario overrides for the proposed method, e.g. mission.beta=1")
     args = ap.parse_args(argv)
+    OVERRIDES.update(parse_set(args.set))
     register()
     defaults = {"completion": list(PAPER), "scaling": ["exploration-open"], "random": ["exploration-simple"],
                 "exploit": ["exploration-open"]}

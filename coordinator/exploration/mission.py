@@ -17,9 +17,10 @@ Robots that see no landmark, or reach no frontier, random-walk for ``walk_time``
 ``idle = "hold"``, a robot that sees landmarks waits instead); while frontiers wait for a
 robot, walking robots are offered to the assignment every ``replan_every`` ticks.
 
-Mission parameters (``[mission]``): ``beta`` (0.5, β of eq. 5.3; the §5.3.1 study scenarios use 5:
-with β = 0.5 the utility swamps the cost and robots cross the map for far frontiers), ``time_factor`` (6: the
-phase-2 time limit is ``time_factor · δ / v_max`` s, δ = ``sensing.landmark_delta``),
+Mission parameters (``[mission]``): ``beta`` (0.5, β of eq. 5.3; the cluttered §5.3.1 study scenarios use 5:
+with β = 0.5 the utility swamps the cost and robots cross the map for far frontiers; the obstacle-free
+one uses 1, since completion ρ there grows with the distance the team covers), ``time_factor`` (6: the
+phase-2 time limit is ``time_factor · δ / v_max`` s, δ = ``sensing.landmark_delta``; 2 on the simple map),
 ``follow_time`` (30 s, per waypoint 4 s more: phase 1 gives up after that), ``walk_time`` (10 s), ``replan_every``
 (20 ticks: the navigation graph is rebuilt at most this often), ``max_failures`` (2
 unreached attempts mark a frontier potential), ``retry_potential`` (0 rounds of re-exploring

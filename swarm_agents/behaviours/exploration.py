@@ -404,8 +404,14 @@ class ExplorationBehaviour(Behaviour):
         if t - max(self.t0, self.t_pair) > self.pair_lost_limit:
             self.result = "stuck"  # the pair is out of view too long: plan again from here
             return np.zeros(2)
-        known = [self.memory[lid] for lid in (a, b) if lid in self.memory]
-        if known:  # steer back towards where the pair was last seen
+        # steer towards where the missing landmark(s) of the pair were last seen (or their
+        # BLT bearings). With one landmark in view, only the missing one counts: the pair is
+        # seen together in the lens of their two sensing discs, which for |ab| near 2r is a
+        # thin strip across the segment a-b, and a robot there sees a and b in nearly opposite
+        # directions, so the sum of both unit vectors would be a short, sideways vector that
+        # leads out of the lens instead of into it.
+        known = [self.memory[lid] for lid in (a, b) if lid not in world and lid in self.memory]
+        if known:
             return _norm(sum((_unit(x) for x in known), np.zeros(2)))
         self.heading, d = random_walk_step(self.heading, self.rng, dt, self.turn_sigma)
         return d

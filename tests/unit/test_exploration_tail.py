@@ -5,7 +5,8 @@ Hand-built cases, each with the answer worked out by hand:
 * phase 1 falls back to an earlier target when fewer than n_l = 2 landmarks of the current
   one are in view (eq. 2.8 on one landmark only circles it);
 * a robot at the last home of an ``explore`` task starts phase 2 even if one frontier
-  landmark is just out of range, heading first along that landmark's BLT bearing;
+  landmark is just out of range, heading along that landmark's BLT bearing alone (also in
+  the thin lens of two landmarks almost 2r apart);
 * phase 2 without both frontier landmarks in view gives up ("stuck") after ``pair_lost_limit``;
 * phase 1 that reaches no later target for ``advance_limit`` gives up ("stuck");
 * two robots sliding into each other along a wall: the larger ID turns back;
@@ -53,9 +54,22 @@ def test_explore_starts_phase_two_at_the_last_home_and_heads_for_the_missing_lan
     act = beh.step(frame(0, ((1, 0.02), (2, 1.52))), 0.1)  # at the home, landmark 3 just out of range
     assert beh.phase == "explore"
     act = beh.step(frame(1, ((1, 0.02), (2, 1.52))), 0.1)
-    # steering towards the remembered bearings of 2 (1.52) and 3 (BLT: 3.0): their bisector
-    want = math.atan2(math.sin(1.52) + math.sin(3.0), math.cos(1.52) + math.cos(3.0))
-    assert math.isclose(math.atan2(act.vy, act.vx), want, abs_tol=1e-6)
+    # steering towards the missing landmark 3 alone, along its BLT bearing 3.0 (not the
+    # bisector with the landmark 2 in view, which would lead out of a thin lens)
+    assert math.isclose(math.atan2(act.vy, act.vx), 3.0, abs_tol=1e-6)
+
+
+def test_phase_two_heads_into_a_thin_lens_for_the_missing_landmark() -> None:
+    # a at (-0.95, 0), b at (0.95, 0), r = 1: both are seen only within 0.31 of the origin.
+    # The robot at (0.1, 0.2) sees b (bearing of (0.85, -0.2)) but not a (1.07 away); its
+    # memory of a points along the BLT bearing pi. Steering must head for a, i.e. west.
+    beh = ExplorationBehaviour(0, CONFIG, np.random.default_rng(0))
+    beh.on_task(Task(0, 1, "explore", waypoints=(((1, math.pi), (2, 0.0)),), ids=(1, 2),
+                     params={"job": 1.0, "time_limit": 30.0}))
+    beh.step(frame(0, ((2, math.atan2(-0.2, 0.85)),)), 0.1)
+    assert beh.phase == "explore"
+    act = beh.step(frame(1, ((2, math.atan2(-0.2, 0.85)),)), 0.1)
+    assert act.vx < -0.9 * 0.3 and abs(act.vy) < 0.1 * 0.3
 
 
 def test_phase_two_gives_up_when_the_pair_stays_out_of_view() -> None:

@@ -38,6 +38,9 @@ from .redundancy import filled_complex, greedy_redundant
 
 __all__ = ["CoverageMission"]
 
+# scale_mode -> the scale task's ``all_refs`` parameter (swarm_agents.behaviours.coverage)
+_SCALE_MODES = {"refs": 0.0, "all": 1.0, "auto": 2.0}
+
 logger = logging.getLogger(__name__)
 
 _DONE = ("arrived", "stuck")
@@ -83,6 +86,8 @@ class CoverageMission(Mission):
         self.test_dist = float(m.get("test_dist", 0.35))
         self.do_scale = bool(m.get("scale", 1))
         self.scale_mode = str(m.get("scale_mode", "auto"))
+        if self.scale_mode not in _SCALE_MODES:
+            raise ValueError(f"mission.scale_mode: {self.scale_mode!r} is not one of {', '.join(_SCALE_MODES)}")
         self.scale_min_resultant = float(m.get("scale_min_resultant", 0.3))
         self.use_h2 = bool(m.get("redundancy_h2", 1))
         self.max_hole = int(m.get("max_hole", 5))
@@ -416,7 +421,7 @@ class CoverageMission(Mission):
         plan = self.plan
         assert plan is not None
         if self.do_scale and plan.mover in self.deployed and plan.scale_refs:
-            mode = {"refs": 0.0, "all": 1.0, "auto": 2.0}[self.scale_mode]
+            mode = _SCALE_MODES[self.scale_mode]
             params = {"all_refs": mode, "min_resultant": self.scale_min_resultant} if mode else {}
             out.tasks.append(self._task(plan.mover, "scale", ids=plan.scale_refs, **params))
         self._goto_phase("settle")

@@ -186,3 +186,11 @@ def test_a_failed_source_robot_is_replaced_from_the_depot():
     assert mission.source is not None and mission.source != src
     assert sum(world.deployed.values()) > used  # a new robot entered at the source
     assert after["done"] and world.coverage() >= 0.99
+
+
+def test_unknown_scale_mode_is_rejected_by_name():
+    cfg = {"mission": {"scale_mode": "outwards"}, "sensing": {"r_v": 1.0}, "robots": {}}
+    with pytest.raises(ValueError, match="mission.scale_mode"):
+        CoverageMission(cfg, [0, 1], np.random.default_rng(0))
+    cfg["mission"]["scale_mode"] = "all"
+    assert CoverageMission(cfg, [0, 1], np.random.default_rng(0)).scale_mode == "all"

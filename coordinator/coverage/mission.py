@@ -435,7 +435,9 @@ class CoverageMission(Mission):
         max_hole = self.max_hole if max_hole is None else max_hole
         protected = {self.source} | set(self.waiting)
         red: set[int] = set()
-        if self.use_h2:
+        # A fence of fewer than three edges bounds nothing (the first cycles): H2(R, F) has no
+        # fundamental class there and would keep every robot anyway, with a warning.
+        if self.use_h2 and len(fence.fence_edges) >= 3:
             try:
                 from coordinator.topology.relative import sufficient_set
 

@@ -427,12 +427,12 @@ class CoverageMission(Mission):
         self._goto_phase("settle")
 
     def _update_redundant(self, R: Any, adj: Mapping[int, set[int]], bearings: Mapping[int, Mapping[int, float]],
-                          fence: Fence, max_hole: int | None = None) -> None:
+                          fence: Fence, max_hole: int) -> None:
         """Redundant robots (§3.3.3): relative H2 first, then the fence-preserving greedy pass.
 
-        ``max_hole`` overrides the small-hole bound of the greedy pass (default ``self.max_hole``).
+        ``max_hole`` is the small-hole bound of the greedy pass (``final_max_hole`` at
+        termination, ``redundancy_max_hole`` during the run).
         """
-        max_hole = self.max_hole if max_hole is None else max_hole
         protected = {self.source} | set(self.waiting)
         red: set[int] = set()
         # A fence of fewer than three edges bounds nothing (the first cycles): H2(R, F) has no

@@ -56,6 +56,11 @@ _DONE = ("arrived", "stuck")
 _START = -1  # pseudo reference ID: the point where the current task started (odometry)
 
 
+def _resultant(angles: list[float]) -> tuple[float, float]:
+    """Sum of the unit vectors of ``angles`` (rad): the scale move goes against it (§3.3.2)."""
+    return sum(math.cos(b) for b in angles), sum(math.sin(b) for b in angles)
+
+
 class CoverageBehaviour(Behaviour):
     """Bearing-only motion primitives of the coverage mission (see the module docstring).
 
@@ -304,8 +309,7 @@ class CoverageBehaviour(Behaviour):
 
     def _robot_ahead(self, bearings: dict[int, float]) -> bool:
         """Is a robot other than the references within ±60° of the way out of the scale move?"""
-        mx = sum(math.cos(bearings[r]) for r in self.refs)
-        my = sum(math.sin(bearings[r]) for r in self.refs)
+        mx, my = _resultant([bearings[r] for r in self.refs])
         if math.hypot(mx, my) < 1e-6:
             return True
         out = math.atan2(-my, -mx)
@@ -327,9 +331,8 @@ class CoverageBehaviour(Behaviour):
                 # Every robot in sight is a reference: the way out is away from all of them,
                 # and no link of the new place may break.
                 self.refs = tuple(sorted(bearings))
-            mx = sum(math.cos(bearings[r]) for r in self.refs)
-            my = sum(math.sin(bearings[r]) for r in self.refs)
-            if math.hypot(mx, my) < float(p.get("min_resultant", 0.0)) * len(self.refs):
+            pull = math.hypot(*_resultant([bearings[r] for r in self.refs]))
+            if pull < float(p.get("min_resultant", 0.0)) * len(self.refs):
                 # References all around: no way out that keeps them behind.
                 return self._finish("arrived")
             self.phase = "out"
@@ -339,8 +342,7 @@ class CoverageBehaviour(Behaviour):
             if len(seen) < len(self.refs):
                 self.phase = "back"
             else:
-                mx = sum(math.cos(b) for b in seen)
-                my = sum(math.sin(b) for b in seen)
+                mx, my = _resultant(seen)
                 n = math.hypot(mx, my)
                 if n < 1e-6:
                     return self._finish("arrived")

@@ -11,6 +11,13 @@
 * Cost-utility (eq. 5.3) ``CU = U − β C``; the pair (free robot, frontier) of maximal CU is
   assigned, the utilities updated, and so on while free robots and frontiers are left
   (greedy assignment, Algorithm 7 lines 4–7).
+* Optional, a departure (mission parameter ``near = "star"``): a robot counts in the denominator
+  of eq. 5.2 for every frontier with a landmark co-observed with one of its frontier's landmarks
+  (:func:`frontier_reach`), not only for those sharing a landmark. A robot in phase 2 wanders
+  over the whole region round its pair and clears the frontiers there by observation; measured on
+  the structured map (20 seeds), counting only shared landmarks sent ~20 % of the follow-phase
+  driving to frontiers another robot cleared before arrival, and the wider count ends the
+  mission 12 % sooner (``benchmarks/exploration.py --study random``).
 
 >>> import networkx as nx
 >>> g = nx.Graph()
@@ -39,6 +46,7 @@ __all__ = [
     "frontier_costs",
     "utility",
     "greedy_assignment",
+    "frontier_reach",
 ]
 
 logger = logging.getLogger(__name__)
@@ -208,6 +216,24 @@ def utility(sharing: int, n_near: int) -> float:
     return sharing / (1.0 + n_near)
 
 
+def frontier_reach(pair: Pair, index: NavigationIndex) -> frozenset[int]:
+    """Landmarks co-observed with ``a`` or ``b`` in a free simplex of the navigation graph, with a, b.
+
+    The closed star of the frontier's two vertices, as landmark IDs: the region a robot sent to
+    ⟨a, b⟩ explores in phase 2 (§5.2.4). Used by :func:`greedy_assignment` when it is given.
+
+    >>> import networkx as nx
+    >>> g = nx.Graph(); g.add_edge(frozenset({1, 2, 3}), frozenset({2, 3, 4}), weight=1.0)
+    >>> sorted(frontier_reach((1, 9), NavigationIndex(g)))
+    [1, 2, 3, 9]
+    """
+    out = set(pair)
+    for lid in pair:
+        for node in index.by_landmark.get(lid, ()):
+            out |= node
+    return frozenset(out)
+
+
 def greedy_assignment(
     free_robots: Sequence[Hashable],
     frontiers: Sequence[Pair],
@@ -215,6 +241,7 @@ def greedy_assignment(
     sharing: Mapping[Pair, int],
     assigned: Mapping[Hashable, Pair],
     beta: float = 1.0,
+    reach: Mapping[Pair, frozenset[int]] | None = None,
 ) -> list[tuple[Hashable, Pair, float]]:
     """Greedy maximal cost-utility assignment of free robots to frontiers (Algorithm 7).
 
@@ -232,6 +259,10 @@ def greedy_assignment(
         Current assignment table A (busy robots -> their frontier).
     beta : float
         Weight β ≥ 0 of the cost in eq. 5.3.
+    reach : mapping, optional
+        frontier -> landmark set (:func:`frontier_reach`): a robot on frontier P counts in the
+        denominator of eq. 5.2 for every frontier with a landmark in ``reach[P]``. Without it
+        (the text's rule) P counts for the frontiers sharing a landmark with P.
 
     Returns
     -------
@@ -242,6 +273,13 @@ def greedy_assignment(
     ...     {"r1": {(1, 2): 0.0, (3, 4): 1.0}, "r2": {(1, 2): 3.0, (3, 4): 0.5}},
     ...     {(1, 2): 2, (3, 4): 2}, {}, beta=1.0)
     [('r1', (1, 2), 2.0), ('r2', (3, 4), 1.5)]
+
+    With a reach that holds landmark 3, r1's frontier halves the utility of (3, 4):
+
+    >>> greedy_assignment(["r1", "r2"], [(1, 2), (3, 4)],
+    ...     {"r1": {(1, 2): 0.0, (3, 4): 1.0}, "r2": {(1, 2): 3.0, (3, 4): 0.5}},
+    ...     {(1, 2): 2, (3, 4): 2}, {}, beta=1.0, reach={(1, 2): frozenset({1, 2, 3})})
+    [('r1', (1, 2), 2.0), ('r2', (3, 4), 0.5)]
     """
     if beta < 0:
         raise ValueError(f"greedy_assignment: beta must be >= 0, got {beta}")
@@ -254,8 +292,15 @@ def greedy_assignment(
     fb = np.array([f[1] for f in cols])
     num = np.array([float(sharing.get(f, 1)) for f in cols])
     near = np.zeros(len(cols))
+
+    def touches(pair: Pair) -> np.ndarray:
+        if reach is None or pair not in reach:
+            return _touches(fa, fb, pair)
+        ids = np.fromiter(reach[pair], np.int64)
+        return (np.isin(fa, ids) | np.isin(fb, ids)).astype(float)
+
     for pair in assigned.values():
-        near += _touches(fa, fb, pair)
+        near += touches(pair)
     cost = np.full((len(robots), len(cols)), np.inf)
     col_of = {f: j for j, f in enumerate(cols)}
     for i, r in enumerate(robots):
@@ -280,7 +325,7 @@ def greedy_assignment(
         out.append((robots[i], cols[j], float(cu[i, j])))
         row_free[i] = False
         col_free[j] = False
-        near += _touches(fa, fb, cols[j])
+        near += touches(cols[j])
     return out
 
 

@@ -25,7 +25,9 @@ phase-2 time limit is ``time_factor · δ / v_max`` s, δ = ``sensing.landmark_d
 (20 ticks: the navigation graph is rebuilt at most this often), ``max_failures`` (2
 unreached attempts mark a frontier potential), ``retry_potential`` (0 rounds of re-exploring
 potential boundaries at the end), ``share`` (1: with more free robots than frontiers, up to
-this many robots race to one frontier, :meth:`ExplorationMission._double_up`), ``publish_every`` (50 ticks), ``release_every`` (5 ticks).
+this many robots race to one frontier, :meth:`ExplorationMission._double_up`), ``near`` ("pair": eq. 5.2 as
+written; "star": a robot also lowers the utility of frontiers round its own, see
+:func:`.cost_utility.frontier_reach`), ``publish_every`` (50 ticks), ``release_every`` (5 ticks).
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ import numpy as np
 from swarm_msgs import Observation, Task
 
 from ..mission import Mission, MissionOutput
-from .cost_utility import NavigationIndex, frontier_costs, greedy_assignment
+from .cost_utility import NavigationIndex, frontier_costs, frontier_reach, greedy_assignment
 from .frontier import FrontierTable
 from .store import complex_to_dict, free_simplices
 
@@ -164,6 +166,9 @@ class ExplorationMission(LandmarkComplexBuilder):
         self.max_failures = int(p.get("max_failures", 2))
         self.retry_rounds = int(p.get("retry_potential", 0))
         self.share = int(p.get("share", 1))
+        self.near = str(p.get("near", "pair"))
+        if self.near not in ("pair", "star"):
+            raise ValueError(f"mission.near must be 'pair' or 'star', got {self.near!r}")
         self.publish_every = int(p.get("publish_every", 50))
         self.assigned: dict[int, tuple[int, int]] = {}  # table A
         self.job_of: dict[int, float] = {}
@@ -265,8 +270,12 @@ class ExplorationMission(LandmarkComplexBuilder):
                 costmaps[r] = frontier_costs(graph, index, self.current[r], all_open)
         if open_f and seeing:
             sharing = {f: self.frontiers.sharing(f) for f in open_f}
+            reach = None
+            if self.near == "star":
+                _, index = self._navigation(tick)
+                reach = {f: frontier_reach(f, index) for f in set(open_f) | set(self.assigned.values())}
             chosen = greedy_assignment(
-                seeing, open_f, {r: cm.costs for r, cm in costmaps.items()}, sharing, self.assigned, self.beta
+                seeing, open_f, {r: cm.costs for r, cm in costmaps.items()}, sharing, self.assigned, self.beta, reach
             )
         left = [r for r in seeing if r not in {c[0] for c in chosen}]
         if self.share > 1 and left and all_open:

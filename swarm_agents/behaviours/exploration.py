@@ -302,8 +302,13 @@ class ExplorationBehaviour(Behaviour):
                 return np.zeros(2)
             self.result = "stuck"
             return np.zeros(2)
-        reach = len(self.waypoints) - 1 if t >= self.no_skip_until else min(self.wp_i + 1, len(self.waypoints) - 1)
-        for k in range(reach, self.wp_i, -1):  # skip ahead (§5.2.4)
+        # skip ahead (§5.2.4), except for a while after falling back to an earlier target: the
+        # robot then homes on the fallback until it is reached (the advance rule below). Allowing
+        # even one step ahead there chattered at obstacle corners: the next target's landmarks come
+        # into view two ticks after the fallback, the robot turns into the corner, loses them,
+        # falls back, ... (seen for 200 ticks on the structured map).
+        reach = len(self.waypoints) - 1 if t >= self.no_skip_until else self.wp_i
+        for k in range(reach, self.wp_i, -1):
             if len(vis & self.waypoints[k].keys()) >= self._need(k):
                 self._set_target(k, t)
                 break

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from coordinator.exploration.cost_utility import (
     NavigationIndex,
     frontier_costs,
+    frontier_reach,
     greedy_assignment,
     navigation_weight,
     utility,
@@ -149,4 +150,54 @@ def test_greedy_first_pick_is_global_max_and_assignment_is_injective(seed: int) 
         assert cu == pytest.approx(sharing[f] / (1 + near[f]) - 0.7 * costs[r][f])
         for g in frontiers:
             if set(g) & set(f):
+                near[g] += 1
+
+
+def test_frontier_reach_is_the_closed_star_of_the_pair() -> None:
+    # free simplices {1,2,3}, {2,3,4}, {4,5,6}: landmark 1 is co-observed with 2, 3; 4 with 2, 3, 5, 6
+    g = nx.Graph()
+    a, b, c = frozenset({1, 2, 3}), frozenset({2, 3, 4}), frozenset({4, 5, 6})
+    g.add_edge(a, b, weight=1.0)
+    g.add_node(c)
+    index = NavigationIndex(g)
+    assert frontier_reach((1, 4), index) == frozenset({1, 2, 3, 4, 5, 6})
+    assert frontier_reach((1, 7), index) == frozenset({1, 2, 3, 7})  # 7 not in the graph yet
+    assert frontier_reach((8, 9), index) == frozenset({8, 9})
+
+
+def test_greedy_assignment_with_reach_hand_solved() -> None:
+    frontiers = [(1, 2), (3, 4), (8, 9)]
+    sharing = {(1, 2): 2, (3, 4): 2, (8, 9): 1}
+    costs = {"r2": {(1, 2): 0.6, (3, 4): 0.5, (8, 9): 0.25}}
+    busy = {"r9": (5, 6)}
+    # the text's rule: <5,6> shares no landmark with the others, so r2 takes <3,4> (2 - 0.5)
+    got = greedy_assignment(["r2"], frontiers, costs, sharing, busy, beta=1.0)
+    assert got == [("r2", (3, 4), 1.5)]
+    # with the reach of <5,6> holding 3: U(<3,4>) = 2/2, CU 0.5 < CU(<1,2>) = 2 - 0.6
+    reach = {(5, 6): frozenset({3, 5, 6})}
+    got = greedy_assignment(["r2"], frontiers, costs, sharing, busy, beta=1.0, reach=reach)
+    assert got == [("r2", (1, 2), pytest.approx(1.4))]
+    # and when it holds 1 too, the isolated <8,9> wins: 1 - 0.25 > 2/2 - 0.5 > 2/2 - 0.6
+    reach[(5, 6)] = frozenset({1, 3, 5, 6})
+    got = greedy_assignment(["r2"], frontiers, costs, sharing, busy, beta=1.0, reach=reach)
+    assert got == [("r2", (8, 9), 0.75)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000))
+def test_greedy_with_reach_recomputes_from_the_reach_table(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    robots = list(range(int(rng.integers(1, 5))))
+    frontiers = sorted({(int(a), int(b)) for a, b in rng.integers(0, 8, (8, 2)) if a != b})
+    if not frontiers:
+        return
+    sharing = {f: int(rng.integers(1, 6)) for f in frontiers}
+    costs = {r: {f: float(rng.uniform(0, 3)) for f in frontiers if rng.random() < 0.8} for r in robots}
+    reach = {f: frozenset(set(f) | {int(x) for x in rng.integers(0, 8, 3)}) for f in frontiers}
+    got = greedy_assignment(robots, frontiers, costs, sharing, {}, beta=0.7, reach=reach)
+    near = {f: 0 for f in frontiers}
+    for r, f, cu in got:
+        assert cu == pytest.approx(sharing[f] / (1 + near[f]) - 0.7 * costs[r][f])
+        for g in frontiers:
+            if set(g) & reach[f]:
                 near[g] += 1

@@ -47,6 +47,30 @@ def test_follow_falls_back_when_one_landmark_of_the_target_is_left() -> None:
     assert beh.wp_i == 1  # back to one landmark (5) of target 2: fall back to target 1 (three in view)
 
 
+
+def test_after_a_fallback_the_robot_homes_on_it_instead_of_chattering() -> None:
+    # the corner livelock seen on the structured map: the next target's landmarks come back into
+    # view right after a fallback; the robot stays on the fallback target until it is reached
+    beh = ExplorationBehaviour(0, CONFIG, np.random.default_rng(0))
+    wps = (((1, 0.0), (2, 1.0), (3, 2.0)), ((3, 0.0), (4, 1.0), (5, 2.0)), ((5, 0.0), (6, 1.0), (7, 2.0)))
+    beh.on_task(Task(0, 1, "follow", waypoints=wps, ids=(6, 7), params={"job": 1.0}))
+    beh.step(frame(0, ((3, 0.3), (4, 1.2), (5, 2.1), (6, 1.1))), 0.1)
+    assert beh.wp_i == 2
+    beh.step(frame(1, ((3, 0.3), (4, 1.2), (5, 2.1))), 0.1)
+    assert beh.wp_i == 1  # fell back
+    for t in range(2, 6):  # 5 and 6 in view again, away from target 1's home: no skip ahead
+        beh.step(frame(t, ((3, 0.3), (4, 1.2), (5, 2.1), (6, 1.1))), 0.1)
+        assert beh.wp_i == 1
+    beh.step(frame(6, ((3, 0.01), (4, 1.01), (5, 2.01), (6, 1.1))), 0.1)
+    assert beh.wp_i == 2  # at target 1's home (error < home_eps) with target 2 in view: on to it
+    # the no-skip window is stall_time (15 s) long; after it the robot skips ahead again
+    beh2 = ExplorationBehaviour(0, CONFIG, np.random.default_rng(0))
+    beh2.on_task(Task(0, 1, "follow", waypoints=wps, ids=(6, 7), params={"job": 1.0}))
+    beh2.step(frame(0, ((3, 0.3), (4, 1.2), (5, 2.1), (6, 1.1))), 0.1)
+    beh2.step(frame(1, ((3, 0.3), (4, 1.2), (5, 2.1))), 0.1)
+    beh2.step(frame(200, ((3, 0.3), (4, 1.2), (5, 2.1), (6, 1.1))), 0.1)
+    assert beh2.wp_i == 2
+
 def test_explore_starts_phase_two_at_the_last_home_and_heads_for_the_missing_landmark() -> None:
     beh = ExplorationBehaviour(0, CONFIG, np.random.default_rng(0))
     home = ((1, 0.0), (2, 1.5), (3, 3.0))
@@ -132,3 +156,12 @@ def test_idle_robots_double_up_on_the_cheapest_frontier() -> None:
     for f in list(m.assigned.values()) + list(got.values()):
         counts[f] = counts.get(f, 0) + 1
     assert max(counts.values()) <= 2
+
+
+def test_mission_near_names_the_bad_value() -> None:
+    import pytest
+
+    with pytest.raises(ValueError, match="mission.near must be 'pair' or 'star', got 'ring'"):
+        ExplorationMission({**CONFIG, "mission": {"near": "ring"}}, [0], np.random.default_rng(0))
+    m = ExplorationMission({**CONFIG, "mission": {"near": "star"}}, [0], np.random.default_rng(0))
+    assert m.near == "star"

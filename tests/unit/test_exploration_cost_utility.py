@@ -129,16 +129,21 @@ def test_greedy_assignment_hand_solved() -> None:
         greedy_assignment(["r1"], frontiers, costs, sharing, {}, beta=-1.0)
 
 
+def random_table(rng: np.random.Generator, n_landmarks: int):
+    """Random robots, frontiers over ``n_landmarks`` IDs, sharing counts and (partial) costs."""
+    robots = list(range(int(rng.integers(1, 5))))
+    frontiers = sorted({(int(a), int(b)) for a, b in rng.integers(0, n_landmarks, (8, 2)) if a != b})
+    sharing = {f: int(rng.integers(1, 6)) for f in frontiers}
+    costs = {r: {f: float(rng.uniform(0, 3)) for f in frontiers if rng.random() < 0.8} for r in robots}
+    return robots, frontiers, sharing, costs
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 10_000))
 def test_greedy_first_pick_is_global_max_and_assignment_is_injective(seed: int) -> None:
-    rng = np.random.default_rng(seed)
-    robots = list(range(int(rng.integers(1, 5))))
-    frontiers = sorted({(int(a), int(b)) for a, b in rng.integers(0, 6, (8, 2)) if a != b})
+    robots, frontiers, sharing, costs = random_table(np.random.default_rng(seed), 6)
     if not frontiers:
         return
-    sharing = {f: int(rng.integers(1, 6)) for f in frontiers}
-    costs = {r: {f: float(rng.uniform(0, 3)) for f in frontiers if rng.random() < 0.8} for r in robots}
     got = greedy_assignment(robots, frontiers, costs, sharing, {}, beta=0.7)
     assert len({r for r, _, _ in got}) == len(got) and len({f for _, f, _ in got}) == len(got)
     all_cu = [sharing[f] - 0.7 * c for r in robots for f, c in costs[r].items()]
@@ -187,12 +192,9 @@ def test_greedy_assignment_with_reach_hand_solved() -> None:
 @given(st.integers(0, 10_000))
 def test_greedy_with_reach_recomputes_from_the_reach_table(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    robots = list(range(int(rng.integers(1, 5))))
-    frontiers = sorted({(int(a), int(b)) for a, b in rng.integers(0, 8, (8, 2)) if a != b})
+    robots, frontiers, sharing, costs = random_table(rng, 8)
     if not frontiers:
         return
-    sharing = {f: int(rng.integers(1, 6)) for f in frontiers}
-    costs = {r: {f: float(rng.uniform(0, 3)) for f in frontiers if rng.random() < 0.8} for r in robots}
     reach = {f: frozenset(set(f) | {int(x) for x in rng.integers(0, 8, 3)}) for f in frontiers}
     got = greedy_assignment(robots, frontiers, costs, sharing, {}, beta=0.7, reach=reach)
     near = {f: 0 for f in frontiers}

@@ -65,7 +65,11 @@ class CoverageMission(Mission):
     up to this many robots count as covered, 5; 0 = the dissertation's plain test),
     ``final_max_hole`` (the same bound for the redundancy pass at termination, default
     ``max_hole``; up to 6 is safe, see :func:`.fence.closed_by_small_hole`),
-    ``redundancy_max_hole`` (the same for the periodic passes, default ``max_hole``).
+    ``redundancy_max_hole`` (the same for the periodic passes, default ``max_hole``),
+    ``final_shape`` (false; true: the redundancy pass at termination reconstructs the swarm's
+    shape up to scale from the bearings and keeps the enclosed region covered, see
+    :mod:`.shape`; a departure for maps whose interior robots see no obstacle),
+    ``shape_margin`` (0.08 r_v of that test).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -94,6 +98,8 @@ class CoverageMission(Mission):
         self.final_max_hole = int(m.get("final_max_hole", self.max_hole))
         self.redundancy_max_hole = int(m.get("redundancy_max_hole", self.max_hole))
         self.use_greedy = bool(m.get("redundancy_greedy", 1))
+        self.final_shape = bool(m.get("final_shape", False))
+        self.shape_margin = float(m.get("shape_margin", 0.08))
         r_v = float(sens.get("r_v", 1.0))
         self.keep_dist = float(m.get("keep_dist", 0.8)) * r_v
         self.depot: list[int] = sorted(robot_ids)
@@ -297,7 +303,7 @@ class CoverageMission(Mission):
             if not self.done:
                 # §3.3.3 at termination: the robots the final coverage does not need. A hole
                 # of up to ``final_max_hole`` robots is covered (closed_by_small_hole).
-                self._update_redundant(R, adj, bearings, fence, max_hole=self.final_max_hole)
+                self._update_redundant(R, adj, bearings, fence, max_hole=self.final_max_hole, final=True)
                 logger.info("coverage done after %d cycles, %d robots", self.cycles, len(self.deployed))
             self.done = True
             self._goto_phase("done")
@@ -427,13 +433,24 @@ class CoverageMission(Mission):
         self._goto_phase("settle")
 
     def _update_redundant(self, R: Any, adj: Mapping[int, set[int]], bearings: Mapping[int, Mapping[int, float]],
-                          fence: Fence, max_hole: int) -> None:
+                          fence: Fence, max_hole: int, final: bool = False) -> None:
         """Redundant robots (§3.3.3): relative H2 first, then the fence-preserving greedy pass.
 
         ``max_hole`` is the small-hole bound of the greedy pass (``final_max_hole`` at
-        termination, ``redundancy_max_hole`` during the run).
+        termination, ``redundancy_max_hole`` during the run). At termination with
+        ``final_shape``, the shape-based test of :mod:`.shape` decides instead, when the
+        swarm's shape is determined by its bearings.
         """
         protected = {self.source} | set(self.waiting)
+        if final and self.final_shape:
+            from .shape import geometric_redundant
+
+            geo = geometric_redundant(adj, bearings, fence.frontier_vertices | fence.obstacle_vertices, protected,
+                                      margin=self.shape_margin)
+            if geo is not None:
+                self.redundant = geo
+                return
+            logger.warning("final_shape: the bearings do not determine the swarm's shape; ring test instead")
         red: set[int] = set()
         # A fence of fewer than three edges bounds nothing (the first cycles): H2(R, F) has no
         # fundamental class there and would keep every robot anyway, with a warning.

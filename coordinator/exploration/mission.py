@@ -271,8 +271,7 @@ class ExplorationMission(LandmarkComplexBuilder):
         if open_f and seeing:
             sharing = {f: self.frontiers.sharing(f) for f in open_f}
             reach = None
-            if self.near == "star":
-                _, index = self._navigation(tick)
+            if self.near == "star":  # ``index`` is the navigation graph's, built above
                 reach = {f: frontier_reach(f, index) for f in set(open_f) | set(self.assigned.values())}
             chosen = greedy_assignment(
                 seeing, open_f, {r: cm.costs for r, cm in costmaps.items()}, sharing, self.assigned, self.beta, reach

@@ -163,15 +163,14 @@ def bearing_shape(adj: Adjacency, bearings: Bearings, rigid_gap: float = 50.0) -
 
 def _star_polygon(v: int, adj: Adjacency, xy: Mapping[int, tuple[float, float]]) -> list[tuple[float, float]] | None:
     """v's neighbours in angular order round v, or None when an angular gap is ≥ π (v is on the rim)."""
-    c = xy[v]
-    nb = sorted(adj[v], key=lambda u: math.atan2(xy[u][1] - c[1], xy[u][0] - c[0]))
-    if len(nb) < 3:
+    if len(adj[v]) < 3:
         return None
-    ang = [math.atan2(xy[u][1] - c[1], xy[u][0] - c[0]) for u in nb]
-    gaps = [(ang[(i + 1) % len(ang)] - ang[i]) % (2 * math.pi) for i in range(len(ang))]
+    c = xy[v]
+    ring = sorted((math.atan2(xy[u][1] - c[1], xy[u][0] - c[0]), u) for u in adj[v])
+    gaps = [(ring[(i + 1) % len(ring)][0] - ring[i][0]) % (2 * math.pi) for i in range(len(ring))]
     if max(gaps) >= math.pi:
         return None
-    return [xy[u] for u in nb]
+    return [xy[u] for _, u in ring]
 
 
 def geometric_redundant(

@@ -39,6 +39,8 @@ from coordinator.coverage.placement import apex_placement
 from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
+from coordinator.mapping.free_loops import (PlacementHistory, cluster_points, crossing_cochains, embed_places, obstacle_points,
+                                           open_free_loops)
 from coordinator.mapping.retract import release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
@@ -80,6 +82,10 @@ class MappingMission(CoverageMission):
         self.close_testing_last: list[tuple[int, HalfEdge]] = []
         self.home_tol = float(m.get("home_tol", 0.1))
         self.retract = bool(m.get("retract", 1))
+        self.free_loops = bool(m.get("free_loops", 1))
+        self.history_every = max(1, int(m.get("history_every", 5)))
+        self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
+        self.places = PlacementHistory()
         self.g_all: dict[int, float] = {}
         self.tips: set[int] = set()
         self.stage = 1
@@ -97,6 +103,21 @@ class MappingMission(CoverageMission):
         self.trip: dict[str, Any] | None = None
         self.final = False
         self.last_edges: list[list[int]] = []
+
+    # ------------------------------------------------------------------ history
+    def _task(self, rid: int, kind: str, **kw: Any) -> Any:
+        if kind != "hold":
+            self.place[rid] = self.place.get(rid, 0) + 1
+        return super()._task(rid, kind, **kw)
+
+    def _ingest(self, tick: int, obs: Mapping[int, Any]) -> None:
+        super()._ingest(tick, obs)
+        if not self.free_loops or tick % self.history_every:
+            return
+        still = {r: self.place.get(r, 0) for r in self.deployed
+                 if r not in self.waiting and r in obs and self.obs[r].tick == tick}
+        self.places.observe(still, {r: self.obs[r].neighbours for r in still},
+                            {r: self.touch.get(r, []) for r in still})
 
     # ------------------------------------------------------------------ complexes
     def _complex(self, bearings: Mapping[int, Mapping[int, float]]) -> tuple[Any, dict[int, set[int]]]:
@@ -394,6 +415,8 @@ class MappingMission(CoverageMission):
                 for r in dropped:
                     del self.kept[r]
                 self.free |= dropped
+            if self.free_loops:
+                self._open_free_loops()
             self.final = True
             self.done = True
             self._goto_phase("final")
@@ -401,6 +424,29 @@ class MappingMission(CoverageMission):
             self._goto_phase("settle")
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
         out.publish["apgvg"] = self._apgvg_blob()
+
+    def _open_free_loops(self) -> None:
+        """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`)."""
+        import networkx as nx
+
+        history = self.places.graph()
+        xy = embed_places(self.places, history)
+        points = obstacle_points(self.places, xy, history)
+        _, whole = self._whole(self._bearings())
+        where = {r: (r, self.place.get(r, 0)) for r in self.kept if (r, self.place.get(r, 0)) in xy}
+        sub = nx.Graph()
+        sub.add_nodes_from(where.values())
+        sub.add_edges_from((where[a], where[b]) for a in where for b in whole.get(a, ()) if b in where)
+        cochain = crossing_cochains(sub.edges(), xy, points)
+        g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
+        clusters = cluster_points(points)
+        left = open_free_loops(sub, set(where.values()), cochain, g, clusters=clusters)
+        dropped = {r for r, p in where.items() if p not in left}
+        logger.info("final map: %d obstacle points in %d groups from %d places; %d robots on loops round "
+                    "free space dropped: %s", len(points), len(clusters), len(xy), len(dropped), sorted(dropped))
+        for r in dropped:
+            del self.kept[r]
+        self.free |= dropped
 
     @staticmethod
     def _graph(whole: Mapping[int, set[int]]) -> Any:

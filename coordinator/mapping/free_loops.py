@@ -43,7 +43,7 @@ import numpy as np
 
 from coordinator.mapping.redundant import z2_beta1
 
-__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "crossing_cochains", "cluster_points", "obstacle_rank",
+__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "crossing_cochains", "cluster_points", "in_triangles", "obstacle_rank", "betti",
            "open_free_loops"]
 
 Place = tuple[int, int]  # (robot id, place number)
@@ -90,6 +90,10 @@ class PlacementHistory:
         for r, dirs in (touch or {}).items():
             if r in place:
                 self.touch[(r, place[r])] = list(dirs)
+
+    def size(self) -> tuple[int, int]:
+        """(links, places with touch): changes whenever the layout or the points could."""
+        return len(self._edges), sum(1 for d in self.touch.values() if d)
 
     def graph(self) -> nx.Graph:
         """Places and their mutual links."""
@@ -257,6 +261,20 @@ def _triangles(graph: nx.Graph) -> list[tuple[Hashable, Hashable, Hashable]]:
     return out
 
 
+def in_triangles(sub: nx.Graph, cochain: Mapping[frozenset, int]) -> int:
+    """Bitset of the points inside a 2-simplex of ``sub`` (no obstacle can be there).
+
+    >>> xy = {0: (0.0, 0.0), 1: (1.0, 0.0), 2: (0.0, 1.0)}
+    >>> K = nx.complete_graph(3)
+    >>> in_triangles(K, crossing_cochains(K.edges(), xy, np.array([[0.2, 0.2], [0.9, 0.9]])))
+    1
+    """
+    mask = 0
+    for a, b, c in _triangles(sub):
+        mask |= cochain[frozenset((a, b))] ^ cochain[frozenset((b, c))] ^ cochain[frozenset((a, c))]
+    return mask
+
+
 def obstacle_rank(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -1,
                   clusters: Sequence[int] | None = None) -> int:
     """Rank of the obstacle parities over the loops of ``sub`` (the bits in ``mask`` only).
@@ -282,7 +300,12 @@ def obstacle_rank(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -
     return len(found)
 
 
-def _betti(sub: nx.Graph) -> tuple[int, int]:
+def betti(sub: nx.Graph) -> tuple[int, int]:
+    """β0, β1 (Z2) of the clique complex of ``sub`` up to its 2-simplices.
+
+    >>> betti(nx.cycle_graph(5)), betti(nx.complete_graph(3))
+    ((1, 1), (1, 0))
+    """
     tri = [frozenset(t) for t in _triangles(sub)]
     return nx.number_connected_components(sub), z2_beta1(set(sub), [frozenset(e) for e in sub.edges()], tri)
 
@@ -330,17 +353,14 @@ def open_free_loops(
     dist = g or {}
     current = {v for v in kept if v in graph}
     sub = graph.subgraph(current)
-    mask = 0
-    for a, b, c in _triangles(sub):  # a point inside a triangle of the map is no obstacle
-        mask |= cochain[frozenset((a, b))] ^ cochain[frozenset((b, c))] ^ cochain[frozenset((a, c))]
-    mask = ~mask
+    mask = ~in_triangles(sub, cochain)
     frozen = set(protected)
-    beta0, beta1 = _betti(sub)
+    beta0, beta1 = betti(sub)
     rank = obstacle_rank(sub, cochain, mask, clusters)
     while beta1 > rank:
         for v in sorted(current - frozen, key=lambda u: (dist.get(u, 0.0), repr(u))):
             trial = graph.subgraph(current - {v})
-            b0, b1 = _betti(trial)
+            b0, b1 = betti(trial)
             if b0 != beta0 or b1 >= beta1 or b1 < rank or obstacle_rank(trial, cochain, mask, clusters) != rank:
                 continue
             current, beta1 = current - {v}, b1

@@ -39,8 +39,8 @@ from coordinator.coverage.placement import apex_placement
 from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
-from coordinator.mapping.free_loops import (PlacementHistory, cluster_points, crossing_cochains, embed_places, obstacle_points,
-                                           open_free_loops)
+from coordinator.mapping.free_loops import (PlacementHistory, betti, cluster_points, crossing_cochains, embed_places,
+                                           in_triangles, obstacle_points, obstacle_rank, open_free_loops)
 from coordinator.mapping.retract import release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
@@ -48,6 +48,18 @@ from coordinator.mission import MissionOutput
 from swarm_agents.controllers.frame_alignment import heading_offset, rotate_bearing
 
 __all__ = ["MappingMission"]
+
+
+def nx_components(graph: Any) -> int:
+    import networkx as nx
+
+    return nx.number_connected_components(graph)
+
+
+def nx_relabel(graph: Any, mapping: Mapping[int, Any]) -> Any:
+    import networkx as nx
+
+    return nx.relabel_nodes(graph, mapping, copy=True)
 
 logger = logging.getLogger(__name__)
 
@@ -83,9 +95,12 @@ class MappingMission(CoverageMission):
         self.home_tol = float(m.get("home_tol", 0.1))
         self.retract = bool(m.get("retract", 1))
         self.free_loops = bool(m.get("free_loops", 1))
+        self.keep_loops = bool(m.get("keep_loops", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
+        self._evidence_key: tuple[int, int] | None = None
+        self._evidence_cache: tuple[dict, Any, list[int]] | None = None
         self.g_all: dict[int, float] = {}
         self.tips: set[int] = set()
         self.stage = 1
@@ -178,7 +193,17 @@ class MappingMission(CoverageMission):
             return
         _, whole = self._whole(bearings)
         targets = {v for h in sides for v in (h.i, h.j)}
-        path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
+        while True:
+            path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
+            if path is None or self._may_leave(path[0], whole):
+                break
+            # the swarm closed a loop through this free robot since Λ was computed
+            # (mapping-quick seed 3: the only loop round the obstacle left with a trip)
+            t = path[0]
+            logger.info("cycle %d: free robot %d holds a loop of the swarm: kept", self.stage, t)
+            self.kept[t] = (self.stage, "link")
+            self.free.discard(t)
+            usable.discard(t)
         if path is None:
             logger.info("no free robot can reach the frontier: closing cycle %d", self.stage)
             self._close(tick, out)
@@ -194,6 +219,41 @@ class MappingMission(CoverageMission):
             self._goto_phase("travelling")
             return
         self._visit(tick, out, bearings, adj)
+
+    def _may_leave(self, t: int, whole: Mapping[int, set[int]]) -> bool:
+        """Whether robot ``t`` can leave without splitting the swarm or opening a loop of it
+        round an obstacle (the touch points of :mod:`coordinator.mapping.free_loops`; without
+        them, any loop: β1 may not drop)."""
+        if not self.keep_loops:
+            return True
+        graph = self._graph(whole)
+        rest = graph.subgraph(set(graph) - {t})
+        if nx_components(rest) > nx_components(graph):
+            return False
+        ev = self._evidence()
+        if ev is None:
+            return betti(rest)[1] >= betti(graph)[1]
+        xy, points, clusters = ev
+        where = {r: (r, self.place.get(r, 0)) for r in graph if (r, self.place.get(r, 0)) in xy}
+        sub = nx_relabel(graph.subgraph(where), where)
+        cochain = crossing_cochains(sub.edges(), xy, points)
+        mask = ~in_triangles(sub, cochain)
+        before = obstacle_rank(sub, cochain, mask, clusters)
+        after = obstacle_rank(sub.subgraph(set(sub) - {where.get(t)}), cochain, mask, clusters)
+        return after >= before
+
+    def _evidence(self) -> tuple[dict, Any, list[int]] | None:
+        """Layout of every place, obstacle points and their groups (None before any touch)."""
+        if not self.free_loops:
+            return None
+        key = self.places.size()
+        if self._evidence_key != key:
+            history = self.places.graph()
+            xy = embed_places(self.places, history)
+            points = obstacle_points(self.places, xy, history)
+            self._evidence_cache = (xy, points, cluster_points(points)) if len(points) else None
+            self._evidence_key = key
+        return self._evidence_cache
 
     def _farthest_path(self, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                        obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -429,9 +489,11 @@ class MappingMission(CoverageMission):
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`)."""
         import networkx as nx
 
-        history = self.places.graph()
-        xy = embed_places(self.places, history)
-        points = obstacle_points(self.places, xy, history)
+        ev = self._evidence()
+        if ev is None:
+            logger.info("final map: no touch recorded, loops left as they are")
+            return
+        xy, points, clusters = ev
         _, whole = self._whole(self._bearings())
         where = {r: (r, self.place.get(r, 0)) for r in self.kept if (r, self.place.get(r, 0)) in xy}
         sub = nx.Graph()
@@ -439,7 +501,6 @@ class MappingMission(CoverageMission):
         sub.add_edges_from((where[a], where[b]) for a in where for b in whole.get(a, ()) if b in where)
         cochain = crossing_cochains(sub.edges(), xy, points)
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
-        clusters = cluster_points(points)
         left = open_free_loops(sub, set(where.values()), cochain, g, clusters=clusters)
         dropped = {r for r, p in where.items() if p not in left}
         logger.info("final map: %d obstacle points in %d groups from %d places; %d robots on loops round "

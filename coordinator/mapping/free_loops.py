@@ -43,7 +43,7 @@ import numpy as np
 
 from coordinator.mapping.redundant import z2_beta1
 
-__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "crossing_cochains", "cluster_points", "in_triangles", "obstacle_rank", "betti",
+__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "crossing_cochains", "cluster_points", "in_triangles", "enclosed_points", "obstacle_rank", "betti",
            "open_free_loops"]
 
 Place = tuple[int, int]  # (robot id, place number)
@@ -275,6 +275,25 @@ def in_triangles(sub: nx.Graph, cochain: Mapping[frozenset, int]) -> int:
     return mask
 
 
+def enclosed_points(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -1) -> int:
+    """Bitset of the points (in ``mask``) that some loop of ``sub`` goes round.
+
+    A point is gone round by some Z2 combination of loops exactly when one loop of a cycle
+    basis goes round it, so this does not depend on the basis.
+
+    >>> sq = nx.cycle_graph(4)
+    >>> enclosed_points(sq, {frozenset(e): (0b101 if e == (1, 2) else 0) for e in sq.edges()})
+    5
+    """
+    out = 0
+    for cycle in nx.cycle_basis(sub):
+        v = 0
+        for a, b in zip(cycle, cycle[1:] + cycle[:1]):
+            v ^= cochain[frozenset((a, b))]
+        out |= v & mask
+    return out
+
+
 def obstacle_rank(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -1,
                   clusters: Sequence[int] | None = None) -> int:
     """Rank of the obstacle parities over the loops of ``sub`` (the bits in ``mask`` only).
@@ -316,9 +335,14 @@ def open_free_loops(
     cochain: Mapping[frozenset, int],
     g: Mapping[Hashable, float] | None = None,
     protected: Collection[Hashable] = (),
-    clusters: Sequence[int] | None = None,
+    min_lost: int = 2,
 ) -> set[Hashable]:
-    """Drop map vertices until every loop of the map goes round an obstacle point.
+    """Drop map vertices on loops that go round no obstacle point.
+
+    A vertex goes when that keeps the map's β0, lowers its β1 and leaves fewer than
+    ``min_lost`` of the points the map's loops went round outside every loop (one point
+    alone is a bump or a layout error next to a map edge that hugs an obstacle: mapping-quick
+    seed 5). Repeated, lowest ``g`` first, until no vertex can go.
 
     Parameters
     ----------
@@ -332,21 +356,21 @@ def open_free_loops(
         Wavefront distance; lower ``g`` (nearer an obstacle) is tried first.
     protected : Collection[Hashable]
         Robots never removed.
-    clusters : Sequence[int], optional
-        :func:`cluster_points`; default: every point on its own.
+    min_lost : int
+        Fewest enclosed points whose loss keeps a loop.
 
     Returns
     -------
     set
-        The map's robots after the removals: β0 and the obstacle rank as before, β1 no larger.
+        The map's robots after the removals.
 
     Examples
     --------
-    Two squares sharing robot 0; only the right one holds an obstacle point.
+    Two squares sharing robot 0; only the right one holds obstacle points.
 
     >>> xy = {0: (0, 0), 1: (1, 0), 2: (1, 1), 3: (0, 1), 4: (-1, 0), 5: (-1, 1), 6: (0, 1.1)}
     >>> G = nx.Graph([(0, 1), (1, 2), (2, 3), (3, 0), (0, 4), (4, 5), (5, 6), (6, 0)])
-    >>> c = crossing_cochains(G.edges(), xy, np.array([[0.5, 0.5]]))
+    >>> c = crossing_cochains(G.edges(), xy, np.array([[0.5, 0.5], [0.6, 0.5]]))
     >>> sorted(open_free_loops(G, set(G), c))
     [0, 1, 2, 3, 5, 6]
     """
@@ -356,15 +380,18 @@ def open_free_loops(
     mask = ~in_triangles(sub, cochain)
     frozen = set(protected)
     beta0, beta1 = betti(sub)
-    rank = obstacle_rank(sub, cochain, mask, clusters)
-    while beta1 > rank:
+    support = enclosed_points(sub, cochain, mask)
+    changed = True
+    while changed and beta1 > 0:
+        changed = False
         for v in sorted(current - frozen, key=lambda u: (dist.get(u, 0.0), repr(u))):
             trial = graph.subgraph(current - {v})
             b0, b1 = betti(trial)
-            if b0 != beta0 or b1 >= beta1 or b1 < rank or obstacle_rank(trial, cochain, mask, clusters) != rank:
+            if b0 != beta0 or b1 >= beta1:
                 continue
-            current, beta1 = current - {v}, b1
-            break
-        else:
+            left = enclosed_points(trial, cochain, mask)
+            if (support & ~left).bit_count() >= min_lost:
+                continue
+            current, beta1, support, changed = current - {v}, b1, left, True
             break
     return current | (set(kept) - set(graph))

@@ -40,7 +40,7 @@ from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
 from coordinator.mapping.free_loops import (PlacementHistory, betti, cluster_points, crossing_cochains, embed_places,
-                                           in_triangles, obstacle_points, obstacle_rank, open_free_loops)
+                                           enclosed_points, in_triangles, obstacle_points, open_free_loops)
 from coordinator.mapping.retract import release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
@@ -96,6 +96,7 @@ class MappingMission(CoverageMission):
         self.retract = bool(m.get("retract", 1))
         self.free_loops = bool(m.get("free_loops", 1))
         self.keep_loops = bool(m.get("keep_loops", 1))
+        self.touch_depth = float(m.get("touch_depth", 0.25))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
@@ -233,14 +234,14 @@ class MappingMission(CoverageMission):
         ev = self._evidence()
         if ev is None:
             return betti(rest)[1] >= betti(graph)[1]
-        xy, points, clusters = ev
+        xy, points, _ = ev
         where = {r: (r, self.place.get(r, 0)) for r in graph if (r, self.place.get(r, 0)) in xy}
         sub = nx_relabel(graph.subgraph(where), where)
         cochain = crossing_cochains(sub.edges(), xy, points)
         mask = ~in_triangles(sub, cochain)
-        before = obstacle_rank(sub, cochain, mask, clusters)
-        after = obstacle_rank(sub.subgraph(set(sub) - {where.get(t)}), cochain, mask, clusters)
-        return after >= before
+        before = enclosed_points(sub, cochain, mask)
+        after = enclosed_points(sub.subgraph(set(sub) - {where.get(t)}), cochain, mask)
+        return (before & ~after).bit_count() < 2
 
     def _evidence(self) -> tuple[dict, Any, list[int]] | None:
         """Layout of every place, obstacle points and their groups (None before any touch)."""
@@ -250,8 +251,14 @@ class MappingMission(CoverageMission):
         if self._evidence_key != key:
             history = self.places.graph()
             xy = embed_places(self.places, history)
-            points = obstacle_points(self.places, xy, history)
-            self._evidence_cache = (xy, points, cluster_points(points)) if len(points) else None
+            points = obstacle_points(self.places, xy, history, offset=self.touch_depth)
+            # a point in a group of fewer than three is a stray bump, not an obstacle; each
+            # remaining point counts on its own (a majority vote per group failed where an
+            # obstacle's points chained onto a nearby wall's: the loop round it held only part)
+            groups = cluster_points(points)
+            inside = [i for i in range(len(points)) if any(c >> i & 1 for c in groups)]
+            points = points[inside]
+            self._evidence_cache = (xy, points, groups) if len(points) else None
             self._evidence_key = key
         return self._evidence_cache
 
@@ -501,7 +508,7 @@ class MappingMission(CoverageMission):
         sub.add_edges_from((where[a], where[b]) for a in where for b in whole.get(a, ()) if b in where)
         cochain = crossing_cochains(sub.edges(), xy, points)
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
-        left = open_free_loops(sub, set(where.values()), cochain, g, clusters=clusters)
+        left = open_free_loops(sub, set(where.values()), cochain, g)
         dropped = {r for r, p in where.items() if p not in left}
         logger.info("final map: %d obstacle points in %d groups from %d places; %d robots on loops round "
                     "free space dropped: %s", len(points), len(clusters), len(xy), len(dropped), sorted(dropped))

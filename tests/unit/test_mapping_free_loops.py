@@ -149,7 +149,10 @@ def test_nothing_is_removed_without_touch_points_inside_loops_when_every_loop_ho
     xy = {0: (0, 0), 1: (1, 0), 2: (1, 1), 3: (0, 1)}
     g = nx.cycle_graph(4)
     c = crossing_cochains(g.edges(), xy, np.array([[0.5, 0.5], [0.45, 0.5], [0.55, 0.5]]))
-    assert open_free_loops(g, set(g), c, clusters=cluster_points(np.array([[0.5, 0.5], [0.45, 0.5], [0.55, 0.5]]))) == {0, 1, 2, 3}
+    assert open_free_loops(g, set(g), c) == {0, 1, 2, 3}
+    # one point alone is not enough evidence: the loop opens
+    c1 = crossing_cochains(g.edges(), xy, np.array([[0.5, 0.5]]))
+    assert len(open_free_loops(g, set(g), c1)) == 3
 
 
 def test_points_inside_a_triangle_do_not_count_as_obstacles() -> None:

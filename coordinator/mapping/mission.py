@@ -56,6 +56,12 @@ def nx_components(graph: Any) -> int:
     return nx.number_connected_components(graph)
 
 
+def nx_copy(graph: Any) -> Any:
+    import networkx as nx
+
+    return nx.Graph(graph)
+
+
 def nx_relabel(graph: Any, mapping: Mapping[int, Any]) -> Any:
     import networkx as nx
 
@@ -97,6 +103,7 @@ class MappingMission(CoverageMission):
         self.free_loops = bool(m.get("free_loops", 1))
         self.keep_loops = bool(m.get("keep_loops", 1))
         self.touch_depth = float(m.get("touch_depth", 0.25))
+        self.fragile = float(m.get("fragile", 0.9))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
@@ -240,7 +247,14 @@ class MappingMission(CoverageMission):
         cochain = crossing_cochains(sub.edges(), xy, points)
         mask = ~in_triangles(sub, cochain)
         before = enclosed_points(sub, cochain, mask)
-        after = enclosed_points(sub.subgraph(set(sub) - {where.get(t)}), cochain, mask)
+        # without t, and without the links that are long in the layout: a loop that hangs
+        # on a link near r_v once t has gone breaks at the first nudge (mapping-quick seed
+        # 10: a 0.96 m link went when the departing robot brushed past)
+        longest = max((math.dist(xy[a], xy[b]) for a, b in sub.edges()), default=0.0)
+        rest_sub = nx_copy(sub.subgraph(set(sub) - {where.get(t)}))
+        rest_sub.remove_edges_from([(a, b) for a, b in rest_sub.edges()
+                                    if math.dist(xy[a], xy[b]) > self.fragile * longest])
+        after = enclosed_points(rest_sub, cochain, mask)
         return (before & ~after).bit_count() < 2
 
     def _evidence(self) -> tuple[dict, Any, list[int]] | None:

@@ -104,6 +104,7 @@ class MappingMission(CoverageMission):
         self.keep_loops = bool(m.get("keep_loops", 1))
         self.touch_depth = float(m.get("touch_depth", 0.25))
         self.fragile = float(m.get("fragile", 0.9))
+        self.thin_cycles = bool(m.get("thin_cycles", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
@@ -465,6 +466,17 @@ class MappingMission(CoverageMission):
                 logger.info("cycle %d: %d free robots kept to keep the map's topology: %s", cycle, len(needed), sorted(needed))
             for r in needed:
                 self.kept[r] = (cycle, "link")
+        if self.retract and self.thin_cycles:
+            # Fig 4.6 on the map so far at every cycle, not only at the end: the bands the
+            # stitches and links leave would otherwise hold robots the next cycles need
+            frontier = set(res.frontier)
+            thin = thin_map(self._graph(whole), set(self.kept) | frontier, self.g_all, self.tips | frontier)
+            dropped = set(self.kept) - thin
+            if dropped:
+                logger.info("cycle %d: map thinned by %d robots: %s", cycle, len(dropped), sorted(dropped))
+            for r in dropped:
+                del self.kept[r]
+            free |= dropped
         self.free = {r for r in free if self.failures[r] < self.max_failures}
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
         stage_count = len(adj) if self.stage_set is not None else len(self.deployed)

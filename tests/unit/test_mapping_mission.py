@@ -34,20 +34,17 @@ def medial_axis_samples(poly, step: float = 0.05, clearance: float = 0.2) -> np.
     return np.array([v for v in vor.vertices if poly.contains(Point(v)) and poly.boundary.distance(Point(v)) > clearance])
 
 
-@pytest.mark.slow
-@pytest.mark.timeout(900)
-def test_mapping_quick_builds_one_loop_on_the_medial_axis(registered: None) -> None:
+def _run_and_judge(name: str, seed: int) -> tuple[dict, bool, int, float]:
+    """Run a mapping scenario in-process; (summary, connected, β1 of the kept, worst axis distance / r_v)."""
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
 
-    sc = load_scenario("mapping-loop", {"run.seed": 42})  # minutes in-process
+    sc = load_scenario(name, {"run.seed": seed})
     run = InprocRun(sc)
     while run.world.tick < int(sc["run"]["max_ticks"]) and not run.done:
         run.step()
     assert run.done
     summary = run.mission.summary()
-    assert summary["done"] and summary["apgvg_cycles"] >= 2
-    assert summary["robots_used"] <= sc["robots"]["count"]
     kept = summary["kept"]
     st = run.world.state()
     xy = {int(i): np.asarray(p) for i, p in zip(st["ids"], st["xy"])}
@@ -60,8 +57,32 @@ def test_mapping_quick_builds_one_loop_on_the_medial_axis(registered: None) -> N
         if np.hypot(*(xy[a] - xy[b])) < r_v and poly.covers(LineString([tuple(xy[a]), tuple(xy[b])]))
     )
     tri = [frozenset(c) for c in nx.enumerate_all_cliques(graph) if len(c) == 3]
-    assert nx.is_connected(graph)
-    assert z2_beta1(set(graph), [frozenset(e) for e in graph.edges()], tri) == run.map.n_holes
+    beta1 = z2_beta1(set(graph), [frozenset(e) for e in graph.edges()], tri)
     axis = medial_axis_samples(poly)
-    for r in kept:
-        assert float(np.min(np.hypot(*(axis - xy[r]).T))) <= r_v
+    far = max(float(np.min(np.hypot(*(axis - xy[r]).T))) for r in kept) / r_v
+    summary["holes"] = run.map.n_holes
+    summary["robot_count"] = int(sc["robots"]["count"])
+    return summary, nx.is_connected(graph), beta1, far
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_mapping_loop_builds_one_loop_on_the_medial_axis(registered: None) -> None:
+    summary, connected, beta1, far = _run_and_judge("mapping-loop", 42)  # minutes in-process
+    assert summary["done"] and summary["apgvg_cycles"] >= 2
+    assert summary["robots_used"] <= summary["robot_count"]
+    assert connected and beta1 == summary["holes"]
+    assert far <= 1.0
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_mapping_quick_topology_holds_on_most_seeds(registered: None) -> None:
+    """Regression guard for the seed study of the README: 8 of seeds 1–10 passed when written."""
+    passed = []
+    for seed in range(1, 11):
+        summary, connected, beta1, far = _run_and_judge("mapping-quick", seed)
+        assert far <= 1.0, (seed, far)  # the geometry holds on every seed
+        if connected and beta1 == summary["holes"]:
+            passed.append(seed)
+    assert len(passed) >= 8, passed

@@ -41,7 +41,7 @@ from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
 from coordinator.mapping.free_loops import (PlacementHistory, betti, cluster_points, crossing_cochains, embed_places,
                                            enclosed_points, in_triangles, obstacle_points, open_free_loops)
-from coordinator.mapping.retract import release_free, thin_map
+from coordinator.mapping.retract import prune_dead_ends, release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
 from coordinator.mission import MissionOutput
@@ -105,6 +105,7 @@ class MappingMission(CoverageMission):
         self.touch_depth = float(m.get("touch_depth", 0.25))
         self.fragile = float(m.get("fragile", 0.9))
         self.thin_cycles = bool(m.get("thin_cycles", 1))
+        self.prune = bool(m.get("prune", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
@@ -510,6 +511,8 @@ class MappingMission(CoverageMission):
                 self.free |= dropped
             if self.free_loops:
                 self._open_free_loops()
+            if self.prune:
+                self._prune_dead_ends(whole, set(res.frontier))
             self.final = True
             self.done = True
             self._goto_phase("final")
@@ -517,6 +520,17 @@ class MappingMission(CoverageMission):
             self._goto_phase("settle")
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
         out.publish["apgvg"] = self._apgvg_blob()
+
+    def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int]) -> None:
+        """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
+        chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier."""
+        keep = prune_dead_ends(self._graph(whole), set(self.kept), self.tips | frontier)
+        dropped = set(self.kept) - keep
+        if dropped:
+            logger.info("final map: %d robots on dead ends dropped: %s", len(dropped), sorted(dropped))
+        for r in dropped:
+            del self.kept[r]
+        self.free |= dropped
 
     def _open_free_loops(self) -> None:
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`)."""

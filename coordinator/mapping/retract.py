@@ -27,7 +27,7 @@ import networkx as nx
 
 from coordinator.mapping.redundant import is_redundant, remove_redundant_vertices
 
-__all__ = ["release_free", "thin_map"]
+__all__ = ["release_free", "thin_map", "prune_dead_ends"]
 
 
 def _key(v: Hashable) -> tuple[str, str]:
@@ -111,3 +111,27 @@ def thin_map(
     """
     dist = {v: float(x) for v, x in (g or {}).items() if not math.isinf(float(x))}
     return remove_redundant_vertices(set(kept) & set(graph), graph, None, dist, protected)
+
+
+def prune_dead_ends(graph: nx.Graph, kept: Collection[Hashable], protected: Collection[Hashable] = ()) -> set[Hashable]:
+    """Drop, repeatedly, map robots with a single map neighbour that are not ``protected``.
+
+    A branch of the GVG of Algorithm 5 ends where two obstacle segments meet (a tip, on 𝒪)
+    or at the frontier; a chain of the map that ends anywhere else is what is left of a
+    join (:func:`coordinator.mapping.stage.connect`) or a stitch whose far side was freed.
+    Removing a robot with one neighbour is an elementary collapse: β0 and β1 stay.
+
+    >>> G = nx.Graph([(0, 1), (1, 2), (2, 0), (2, 3), (3, 4)])
+    >>> sorted(prune_dead_ends(G, {0, 1, 2, 3, 4})), sorted(prune_dead_ends(G, {0, 1, 2, 3, 4}, {4}))
+    ([0, 1, 2], [0, 1, 2, 3, 4])
+    """
+    current = {v for v in kept if v in graph}
+    frozen = set(protected)
+    changed = True
+    while changed:
+        changed = False
+        for v in sorted(current - frozen, key=_key):
+            if len(current) > 1 and sum(1 for u in graph.neighbors(v) if u in current and u != v) == 1:
+                current.discard(v)
+                changed = True
+    return current | (set(kept) - set(graph))

@@ -39,9 +39,9 @@ from coordinator.coverage.placement import apex_placement
 from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
-from coordinator.mapping.free_loops import (PlacementHistory, betti, cluster_points, crossing_cochains, embed_places,
-                                           enclosed_points, in_triangles, obstacle_points, open_free_loops)
-from coordinator.mapping.retract import prune_dead_ends, release_free, thin_map
+from coordinator.mapping.free_loops import PlacementHistory
+from coordinator.mapping.history import PlaceHistoryMixin
+from coordinator.mapping.retract import release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
 from coordinator.mission import MissionOutput
@@ -49,28 +49,10 @@ from swarm_agents.controllers.frame_alignment import heading_offset, rotate_bear
 
 __all__ = ["MappingMission"]
 
-
-def nx_components(graph: Any) -> int:
-    import networkx as nx
-
-    return nx.number_connected_components(graph)
-
-
-def nx_copy(graph: Any) -> Any:
-    import networkx as nx
-
-    return nx.Graph(graph)
-
-
-def nx_relabel(graph: Any, mapping: Mapping[int, Any]) -> Any:
-    import networkx as nx
-
-    return nx.relabel_nodes(graph, mapping, copy=True)
-
 logger = logging.getLogger(__name__)
 
 
-class MappingMission(CoverageMission):
+class MappingMission(PlaceHistoryMixin, CoverageMission):
     """Coordinator of the mapping mission (dissertation §4.2, Algorithm 6).
 
     ``config["mission"]`` parameters, besides those of :class:`CoverageMission`: ``gamma``
@@ -82,7 +64,14 @@ class MappingMission(CoverageMission):
     neighbours, or whose bearings to them are off by more (RMS), homes back onto them), ``max_failures`` (failed trips before a free robot is given
     up, 3), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
     keeps the swarm complex's β0 and β1, and the finished map is thinned by the Fig 4.6
-    test, :mod:`coordinator.mapping.retract`; 0: Λ exactly as Algorithm 6 computes it).
+    test, :mod:`coordinator.mapping.retract`; 0: Λ exactly as Algorithm 6 computes it),
+    ``thin_cycles`` (1: that thinning also at every cycle close), ``prune`` (1: the final
+    map's dead ends go), ``free_loops`` (1: keep the placement history and drop the final
+    map's loops round free space, :mod:`coordinator.mapping.free_loops`), ``keep_loops``
+    (1: a free robot whose trip would open a loop of the swarm round touched obstacles
+    stays, as a link), ``touch_depth`` (layout units, 0.25: how far inside the obstacle a
+    touch point goes), ``fragile`` (0.9: links longer than this share of the longest link
+    in the layout do not count as holding a loop), ``history_every`` (ticks, 5).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -128,21 +117,6 @@ class MappingMission(CoverageMission):
         self.trip: dict[str, Any] | None = None
         self.final = False
         self.last_edges: list[list[int]] = []
-
-    # ------------------------------------------------------------------ history
-    def _task(self, rid: int, kind: str, **kw: Any) -> Any:
-        if kind != "hold":
-            self.place[rid] = self.place.get(rid, 0) + 1
-        return super()._task(rid, kind, **kw)
-
-    def _ingest(self, tick: int, obs: Mapping[int, Any]) -> None:
-        super()._ingest(tick, obs)
-        if not self.free_loops or tick % self.history_every:
-            return
-        still = {r: self.place.get(r, 0) for r in self.deployed
-                 if r not in self.waiting and r in obs and self.obs[r].tick == tick}
-        self.places.observe(still, {r: self.obs[r].neighbours for r in still},
-                            {r: self.touch.get(r, []) for r in still})
 
     # ------------------------------------------------------------------ complexes
     def _complex(self, bearings: Mapping[int, Mapping[int, float]]) -> tuple[Any, dict[int, set[int]]]:
@@ -229,54 +203,6 @@ class MappingMission(CoverageMission):
             self._goto_phase("travelling")
             return
         self._visit(tick, out, bearings, adj)
-
-    def _may_leave(self, t: int, whole: Mapping[int, set[int]]) -> bool:
-        """Whether robot ``t`` can leave without splitting the swarm or opening a loop of it
-        round an obstacle (the touch points of :mod:`coordinator.mapping.free_loops`; without
-        them, any loop: β1 may not drop)."""
-        if not self.keep_loops:
-            return True
-        graph = self._graph(whole)
-        rest = graph.subgraph(set(graph) - {t})
-        if nx_components(rest) > nx_components(graph):
-            return False
-        ev = self._evidence()
-        if ev is None:
-            return betti(rest)[1] >= betti(graph)[1]
-        xy, points, _ = ev
-        where = {r: (r, self.place.get(r, 0)) for r in graph if (r, self.place.get(r, 0)) in xy}
-        sub = nx_relabel(graph.subgraph(where), where)
-        cochain = crossing_cochains(sub.edges(), xy, points)
-        mask = ~in_triangles(sub, cochain)
-        before = enclosed_points(sub, cochain, mask)
-        # without t, and without the links that are long in the layout: a loop that hangs
-        # on a link near r_v once t has gone breaks at the first nudge (mapping-quick seed
-        # 10: a 0.96 m link went when the departing robot brushed past)
-        longest = max((math.dist(xy[a], xy[b]) for a, b in sub.edges()), default=0.0)
-        rest_sub = nx_copy(sub.subgraph(set(sub) - {where.get(t)}))
-        rest_sub.remove_edges_from([(a, b) for a, b in rest_sub.edges()
-                                    if math.dist(xy[a], xy[b]) > self.fragile * longest])
-        after = enclosed_points(rest_sub, cochain, mask)
-        return (before & ~after).bit_count() < 2
-
-    def _evidence(self) -> tuple[dict, Any, list[int]] | None:
-        """Layout of every place, obstacle points and their groups (None before any touch)."""
-        if not self.free_loops:
-            return None
-        key = self.places.size()
-        if self._evidence_key != key:
-            history = self.places.graph()
-            xy = embed_places(self.places, history)
-            points = obstacle_points(self.places, xy, history, offset=self.touch_depth)
-            # a point in a group of fewer than three is a stray bump, not an obstacle; each
-            # remaining point counts on its own (a majority vote per group failed where an
-            # obstacle's points chained onto a nearby wall's: the loop round it held only part)
-            groups = cluster_points(points)
-            inside = [i for i in range(len(points)) if any(c >> i & 1 for c in groups)]
-            points = points[inside]
-            self._evidence_cache = (xy, points, groups) if len(points) else None
-            self._evidence_key = key
-        return self._evidence_cache
 
     def _farthest_path(self, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                        obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -520,41 +446,6 @@ class MappingMission(CoverageMission):
             self._goto_phase("settle")
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
         out.publish["apgvg"] = self._apgvg_blob()
-
-    def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int]) -> None:
-        """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
-        chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier."""
-        keep = prune_dead_ends(self._graph(whole), set(self.kept), self.tips | frontier)
-        dropped = set(self.kept) - keep
-        if dropped:
-            logger.info("final map: %d robots on dead ends dropped: %s", len(dropped), sorted(dropped))
-        for r in dropped:
-            del self.kept[r]
-        self.free |= dropped
-
-    def _open_free_loops(self) -> None:
-        """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`)."""
-        import networkx as nx
-
-        ev = self._evidence()
-        if ev is None:
-            logger.info("final map: no touch recorded, loops left as they are")
-            return
-        xy, points, clusters = ev
-        _, whole = self._whole(self._bearings())
-        where = {r: (r, self.place.get(r, 0)) for r in self.kept if (r, self.place.get(r, 0)) in xy}
-        sub = nx.Graph()
-        sub.add_nodes_from(where.values())
-        sub.add_edges_from((where[a], where[b]) for a in where for b in whole.get(a, ()) if b in where)
-        cochain = crossing_cochains(sub.edges(), xy, points)
-        g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
-        left = open_free_loops(sub, set(where.values()), cochain, g)
-        dropped = {r for r, p in where.items() if p not in left}
-        logger.info("final map: %d obstacle points in %d groups from %d places; %d robots on loops round "
-                    "free space dropped: %s", len(points), len(clusters), len(xy), len(dropped), sorted(dropped))
-        for r in dropped:
-            del self.kept[r]
-        self.free |= dropped
 
     @staticmethod
     def _graph(whole: Mapping[int, set[int]]) -> Any:

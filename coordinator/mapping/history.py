@@ -97,10 +97,13 @@ class PlaceHistoryMixin:
     def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int]) -> None:
         """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
         chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier."""
-        keep = prune_dead_ends(self._graph(whole), set(self.kept), self.tips | frontier)
-        dropped = set(self.kept) - keep
+        self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), set(self.kept), self.tips | frontier),
+                            "final map: robots on dead ends dropped")
+
+    def _drop_from_map(self, dropped: set[int], what: str) -> None:
+        """Robots leave the map and become free; ``what`` heads the log line."""
         if dropped:
-            logger.info("final map: %d robots on dead ends dropped: %s", len(dropped), sorted(dropped))
+            logger.info("%s (%d): %s", what, len(dropped), sorted(dropped))
         for r in dropped:
             del self.kept[r]
         self.free |= dropped
@@ -120,9 +123,5 @@ class PlaceHistoryMixin:
         cochain = crossing_cochains(sub.edges(), xy, points)
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
         left = open_free_loops(sub, set(where.values()), cochain, g)
-        dropped = {r for r, p in where.items() if p not in left}
-        logger.info("final map: %d obstacle points in %d groups from %d places; %d robots on loops round "
-                    "free space dropped: %s", len(points), len(clusters), len(xy), len(dropped), sorted(dropped))
-        for r in dropped:
-            del self.kept[r]
-        self.free |= dropped
+        logger.info("final map: %d obstacle points in %d groups from %d places", len(points), len(clusters), len(xy))
+        self._drop_from_map({r for r, p in where.items() if p not in left}, "final map: robots on loops round free space dropped")

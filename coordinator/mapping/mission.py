@@ -399,10 +399,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             frontier = set(res.frontier)
             thin = thin_map(self._graph(whole), set(self.kept) | frontier, self.g_all, self.tips | frontier)
             dropped = set(self.kept) - thin
-            if dropped:
-                logger.info("cycle %d: map thinned by %d robots: %s", cycle, len(dropped), sorted(dropped))
-            for r in dropped:
-                del self.kept[r]
+            self._drop_from_map(dropped, f"cycle {cycle}: map thinned")
             free |= dropped
         self.free = {r for r in free if self.failures[r] < self.max_failures}
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
@@ -429,12 +426,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
                 self.kept.setdefault(r, (cycle, "frontier"))
             if self.retract:
                 thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.tips)
-                dropped = set(self.kept) - thin
-                if dropped:
-                    logger.info("final map thinned by %d robots: %s", len(dropped), sorted(dropped))
-                for r in dropped:
-                    del self.kept[r]
-                self.free |= dropped
+                self._drop_from_map(set(self.kept) - thin, "final map thinned")
             if self.free_loops:
                 self._open_free_loops()
             if self.prune:

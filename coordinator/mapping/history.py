@@ -33,11 +33,13 @@ class PlaceHistoryMixin:
 
     # ------------------------------------------------------------------ history
     def _task(self, rid: int, kind: str, **kw: Any) -> Any:
+        """Every task but ``hold`` moves the robot: it will stand at a new place."""
         if kind != "hold":
             self.place[rid] = self.place.get(rid, 0) + 1
         return super()._task(rid, kind, **kw)
 
     def _ingest(self, tick: int, obs: Mapping[int, Any]) -> None:
+        """Record the robots standing still (no task running) every ``history_every`` ticks."""
         super()._ingest(tick, obs)
         if not self.free_loops or tick % self.history_every:
             return

@@ -36,7 +36,7 @@ from __future__ import annotations
 import cmath
 import itertools
 import math
-from collections.abc import Collection, Hashable, Iterable, Mapping, Sequence
+from collections.abc import Collection, Hashable, Iterable, Mapping
 
 import networkx as nx
 import numpy as np
@@ -294,28 +294,20 @@ def enclosed_points(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int =
     return out
 
 
-def obstacle_rank(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -1,
-                  clusters: Sequence[int] | None = None) -> int:
-    """Rank of the obstacle parities over the loops of ``sub`` (the bits in ``mask`` only).
-
-    With ``clusters`` (bitsets of points), a loop goes round a cluster when it goes round
-    more than half of the cluster's points.
+def obstacle_rank(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -1) -> int:
+    """Rank of the obstacle parities over the loops of ``sub`` (the bits in ``mask`` only):
+    how many independent loops go round different sets of points.
 
     >>> sq = nx.cycle_graph(4)
     >>> obstacle_rank(sq, {frozenset(e): (1 if e == (1, 2) else 0) for e in sq.edges()})
     1
-    >>> obstacle_rank(sq, {frozenset(e): (0b001 if e == (1, 2) else 0) for e in sq.edges()}, clusters=[0b111])
-    0
     """
     found: dict[int, int] = {}
     for cycle in nx.cycle_basis(sub):
         v = 0
         for a, b in zip(cycle, cycle[1:] + cycle[:1]):
             v ^= cochain[frozenset((a, b))]
-        v &= mask
-        if clusters is not None:
-            v = sum(1 << k for k, c in enumerate(clusters) if 2 * (v & c).bit_count() > (c & mask).bit_count())
-        _insert(v, found)
+        _insert(v & mask, found)
     return len(found)
 
 

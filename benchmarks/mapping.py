@@ -10,9 +10,11 @@ Runs the mapping mission in-process (:mod:`swarm_runtime.inproc`) on
   (0 holes) and "structured" (4 holes),
 
 the two small rooms of the tests, ``mapping-quick`` (18 robots, 3.6 m × 3 m, one hole) and
-``mapping-loop`` (28 robots, 5 m × 4.5 m, one hole), and prints per run: the §4.2.3 estimate n ≈ W + βL, robots used, APGVG cycles,
-deployments, kept robots, β0/β1 of the Rips sub-complex induced by the kept robots at their
-true positions vs the number of holes of the free space, the largest distance of a kept
+``mapping-loop`` (28 robots, 5 m × 4.5 m, one hole), and prints per run: the §4.2.3
+estimate n ≈ W + βL, robots used, APGVG cycles, deployments, kept robots, robots dropped
+from the map by thinning / free-loop opening / dead-end pruning, β0/β1 of the Rips
+sub-complex induced by the kept robots at their true positions vs the number of holes of
+the free space, the largest distance of a kept
 robot to the true medial axis (in r_v), ticks and wall time.
 
 How the maps were rebuilt (the dissertation's figures are missing): see the map
@@ -119,6 +121,7 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
         "robots": int(sc["robots"]["count"]), "used": summary["robots_used"],
         "cycles": summary["apgvg_cycles"], "deployments": summary["deployments"],
         "kept": len(summary["kept"]), "done": summary["done"], "ticks": run.world.tick, "wall_s": wall,
+        "drops": "/".join(str(summary["map_drops"].get(k, 0)) for k in ("thinned", "free_loops", "dead_ends")),
         **topo,
     }
 
@@ -132,7 +135,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--progress", type=int, default=0, help="print a progress line every N ticks (stderr)")
     args = p.parse_args(argv)
     register()
-    header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept", "β0", "β1",
+    header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
+              "dropped thin/loops/ends", "β0", "β1",
               "axis/r_v", "done", "ticks", "wall s", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
@@ -142,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
             r = run_one(name, ov, args.max_ticks, seed, args.progress)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
-                r["deployments"], r["kept"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],
+                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],
                 r["ticks"], f"{r['wall_s']:.0f}", DISSERTATION.get(name, "-") if not ov else "-")))
             sys.stdout.flush()
     return 0

@@ -100,10 +100,12 @@ class PlaceHistoryMixin:
         """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
         chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier."""
         self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), set(self.kept), self.tips | frontier),
-                            "final map: robots on dead ends dropped")
+                            "final map: robots on dead ends dropped", "dead_ends")
 
-    def _drop_from_map(self, dropped: set[int], what: str) -> None:
-        """Robots leave the map and become free; ``what`` heads the log line."""
+    def _drop_from_map(self, dropped: set[int], what: str, kind: str) -> None:
+        """Robots leave the map and become free; ``what`` heads the log line, ``kind`` is
+        the summary's count (``map_drops``)."""
+        self.map_drops[kind] += len(dropped)
         if dropped:
             logger.info("%s (%d): %s", what, len(dropped), sorted(dropped))
         for r in dropped:
@@ -126,4 +128,5 @@ class PlaceHistoryMixin:
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
         left = open_free_loops(sub, set(where.values()), cochain, g)
         logger.info("final map: %d obstacle points in %d groups from %d places", len(points), len(clusters), len(xy))
-        self._drop_from_map({r for r, p in where.items() if p not in left}, "final map: robots on loops round free space dropped")
+        self._drop_from_map({r for r, p in where.items() if p not in left}, "final map: robots on loops round free space dropped",
+                            "free_loops")

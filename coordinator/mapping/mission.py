@@ -98,6 +98,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
+        self.map_drops: Counter[str] = Counter({"thinned": 0, "free_loops": 0, "dead_ends": 0})
         self._evidence_key: tuple[int, int] | None = None
         self._evidence_cache: tuple[dict, Any, list[int]] | None = None
         self.g_all: dict[int, float] = {}
@@ -399,7 +400,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             frontier = set(res.frontier)
             thin = thin_map(self._graph(whole), set(self.kept) | frontier, self.g_all, self.tips | frontier)
             dropped = set(self.kept) - thin
-            self._drop_from_map(dropped, f"cycle {cycle}: map thinned")
+            self._drop_from_map(dropped, f"cycle {cycle}: map thinned", "thinned")
             free |= dropped
         self.free = {r for r in free if self.failures[r] < self.max_failures}
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
@@ -426,7 +427,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
                 self.kept.setdefault(r, (cycle, "frontier"))
             if self.retract:
                 thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.tips)
-                self._drop_from_map(set(self.kept) - thin, "final map thinned")
+                self._drop_from_map(set(self.kept) - thin, "final map thinned", "thinned")
             if self.free_loops:
                 self._open_free_loops()
             if self.prune:
@@ -495,6 +496,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             "apgvg_cycles": self.stage - 1,
             "deployments": self.deployments if self.stage > 1 else self.cycles,
             "follows": self.follows,
+            "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},
             "free": sorted(self.free),

@@ -112,14 +112,13 @@ class PlaceHistoryMixin:
             del self.kept[r]
         self.free |= dropped
 
-    def _open_free_loops(self) -> None:
+    def _open_free_loops(self, whole: Mapping[int, set[int]]) -> None:
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`)."""
         ev = self._evidence()
         if ev is None:
             logger.info("final map: no touch recorded, loops left as they are")
             return
         xy, points, clusters = ev
-        _, whole = self._whole(self._bearings())
         where = {r: (r, self.place.get(r, 0)) for r in self.kept if (r, self.place.get(r, 0)) in xy}
         sub = nx.Graph()
         sub.add_nodes_from(where.values())

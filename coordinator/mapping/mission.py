@@ -429,7 +429,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
                 thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.tips)
                 self._drop_from_map(set(self.kept) - thin, "final map thinned", "thinned")
             if self.free_loops:
-                self._open_free_loops()
+                self._open_free_loops(whole)
             if self.prune:
                 self._prune_dead_ends(whole, set(res.frontier))
             self.final = True

@@ -23,7 +23,7 @@ descriptions in :mod:`swarm_maps.catalogue` and the scenario files; "simple-entr
 30 m × 16 m floor with ten rooms, doors and a corridor loop round two blocks.
 
 Usage: ``python benchmarks/mapping.py [--only mapping-quick|mapping-loop|mapping-simple|mapping-office|open-rect|structured]
-[--max-ticks N] [--seed S | --seeds 1,2,3] [--progress N]`` (``--progress``: a line on stderr every N ticks, to
+[--max-ticks N] [--seed S | --seeds 1,2,3] [--progress N] [--set KEY=VALUE ...]`` (``--progress``: a line on stderr every N ticks, to
 measure ticks/s of a long run).
 """
 
@@ -116,7 +116,7 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
 
     topo["hex"] = int(hex_packing_count(run.map.area, float(sc["sensing"]["r_v"])))
     return {
-        "scenario": name if not overrides else f"{name} ({overrides.get('map.name')})",
+        "scenario": name if "map.name" not in overrides else f"{name} ({overrides['map.name']})",
         "map": run.map.name, "holes": run.map.n_holes, "estimate": est.n,
         "robots": int(sc["robots"]["count"]), "used": summary["robots_used"],
         "cycles": summary["apgvg_cycles"], "deployments": summary["deployments"],
@@ -126,6 +126,16 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
     }
 
 
+def _value(text: str) -> object:
+    """A ``--set`` value: a number, true/false, or the text itself."""
+    import json
+
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--only", help="run only this scenario name or map name")
@@ -133,7 +143,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--seeds", default="", help="comma-separated seeds (overrides --seed)")
     p.add_argument("--progress", type=int, default=0, help="print a progress line every N ticks (stderr)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="scenario override for every run, e.g. mission.void=1.0 (repeatable)")
     args = p.parse_args(argv)
+    extra = {}
+    for kv in args.set:
+        key, sep, value = kv.partition("=")
+        if not sep or not key:
+            p.error(f"--set {kv!r}: expected KEY=VALUE")
+        extra[key] = _value(value)
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
               "dropped thin/loops/ends", "β0", "β1",
@@ -143,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.only and args.only != (ov.get("map.name") or name):
             continue
         for seed in ([int(x) for x in args.seeds.split(",")] if args.seeds else [args.seed]):
-            r = run_one(name, ov, args.max_ticks, seed, args.progress)
+            r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
                 r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],

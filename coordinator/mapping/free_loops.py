@@ -43,7 +43,7 @@ import numpy as np
 
 from coordinator.mapping.redundant import z2_beta1
 
-__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "crossing_cochains", "cluster_points", "in_triangles", "enclosed_points", "obstacle_rank", "betti",
+__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "void_points", "crossing_cochains", "cluster_points", "in_triangles", "enclosed_points", "obstacle_rank", "betti",
            "open_free_loops"]
 
 Place = tuple[int, int]  # (robot id, place number)
@@ -198,6 +198,39 @@ def obstacle_points(history: PlacementHistory, xy: XY, graph: nx.Graph, offset: 
         for d in dirs:
             pts.append((xy[place][0] + offset * math.cos(d + rot), xy[place][1] + offset * math.sin(d + rot)))
     return np.array(pts, float).reshape(-1, 2)
+
+
+def void_points(xy: XY, graph: nx.Graph, clearance: float = 1.0, spacing: float = 0.4) -> np.ndarray:
+    """Grid points of the layout farther than ``clearance`` from every place (obstacle evidence
+    without a touch).
+
+    Hole-less coverage (§3.3) leaves no point of the covered region farther than about
+    r_v/√3 from a robot (a point of a triangle with sides under r_v is within its
+    circumradius of a corner), and every region a map loop goes round was covered at some
+    cycle. A point of the layout far from every place the swarm ever stood at is therefore
+    inside an obstacle, or outside the explored region, where no loop of the map goes. Links
+    are about 1 long in the layout, so a ``clearance`` of 1 is about 1.7 times that bound.
+    Only the largest connected piece of the history is used (each piece has its own frame).
+
+    >>> ring = [(math.cos(k * math.pi / 6) * 2, math.sin(k * math.pi / 6) * 2) for k in range(12)]
+    >>> xy = {(k, 0): p for k, p in enumerate(ring)}
+    >>> g = nx.cycle_graph([(k, 0) for k in range(12)])
+    >>> pts = void_points(xy, g)
+    >>> r = np.hypot(pts[:, 0], pts[:, 1])  # the middle of the ring, and the bounding box's corners
+    >>> int(np.sum(r < 1.0)) > 0, bool(np.all((r < 1.0) | (r > 2.5)))
+    (True, True)
+    """
+    from scipy.spatial import cKDTree
+
+    pieces = [c for c in nx.connected_components(graph) if all(v in xy for v in c)]
+    if not pieces:
+        return np.zeros((0, 2))
+    places = np.array([xy[v] for v in max(pieces, key=len)], float)
+    lo, hi = places.min(axis=0), places.max(axis=0)
+    gx, gy = np.meshgrid(np.arange(lo[0], hi[0] + spacing, spacing), np.arange(lo[1], hi[1] + spacing, spacing))
+    grid = np.column_stack([gx.ravel(), gy.ravel()])
+    dist, _ = cKDTree(places).query(grid)
+    return grid[dist > clearance]
 
 
 def crossing_cochains(edges: Iterable[tuple[Hashable, Hashable]], xy: XY, points: np.ndarray) -> dict[frozenset, int]:

@@ -13,9 +13,10 @@ import math
 from typing import Any, Mapping
 
 import networkx as nx
+import numpy as np
 
 from coordinator.mapping.free_loops import (betti, cluster_points, crossing_cochains, embed_places, enclosed_points,
-                                           in_triangles, obstacle_points, open_free_loops)
+                                           in_triangles, obstacle_points, open_free_loops, void_points)
 from coordinator.mapping.retract import prune_dead_ends
 
 __all__ = ["PlaceHistoryMixin"]
@@ -51,12 +52,20 @@ class PlaceHistoryMixin:
     def _may_leave(self, t: int, whole: Mapping[int, set[int]]) -> bool:
         """Whether robot ``t`` can leave without splitting the swarm or opening a loop of it
         round an obstacle (the touch points of :mod:`coordinator.mapping.free_loops`; without
-        them, any loop: β1 may not drop)."""
+        them, any loop: β1 may not drop).
+
+        A loop that would then hang on a link that is long in the layout counts as opened,
+        also when it hung on such a link before t left. (Only a loop that t's leaving opens or
+        leaves on such a link would be the fairer test; it let mapping-simple seed 1 go on
+        past a loop that held every free robot, but mapping-quick lost its loop in 13 of
+        seeds 1–20 instead of 18.)
+        """
         if not self.keep_loops:
             return True
         graph = self._graph(whole)
         rest = graph.subgraph(set(graph) - {t})
         if nx.number_connected_components(rest) > nx.number_connected_components(graph):
+            logger.debug("robot %d may not leave: it would split the swarm", t)
             return False
         ev = self._evidence()
         if ev is None:
@@ -74,8 +83,11 @@ class PlaceHistoryMixin:
         rest_sub = nx.Graph(sub.subgraph(set(sub) - {where.get(t)}))
         rest_sub.remove_edges_from([(a, b) for a, b in rest_sub.edges()
                                     if math.dist(xy[a], xy[b]) > self.fragile * longest])
-        after = enclosed_points(rest_sub, cochain, mask)
-        return (before & ~after).bit_count() < 2
+        lost_points = before & ~enclosed_points(rest_sub, cochain, mask)
+        lost = lost_points.bit_count()
+        if lost >= 2:
+            logger.debug("robot %d may not leave: %d of %d enclosed obstacle points would be lost", t, lost, before.bit_count())
+        return lost < 2
 
     def _evidence(self) -> tuple[dict, Any, list[int]] | None:
         """Layout of every place, obstacle points and their groups (None before any touch)."""
@@ -92,6 +104,11 @@ class PlaceHistoryMixin:
             groups = cluster_points(points)
             inside = [i for i in range(len(points)) if any(c >> i & 1 for c in groups)]
             points = points[inside]
+            if self.void:
+                # and the parts of the layout no robot ever stood near: obstacles it never touched
+                voids = void_points(xy, history, clearance=self.void)
+                groups = groups + [((1 << len(voids)) - 1) << len(points)] if len(voids) else groups
+                points = np.vstack([points, voids])
             self._evidence_cache = (xy, points, groups) if len(points) else None
             self._evidence_key = key
         return self._evidence_cache
@@ -99,7 +116,8 @@ class PlaceHistoryMixin:
     def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int]) -> None:
         """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
         chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier."""
-        self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), set(self.kept), self.tips | frontier),
+        members = set(self.kept) | set(frontier)
+        self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), members, self.tips | frontier),
                             "final map: robots on dead ends dropped", "dead_ends")
 
     def _drop_from_map(self, dropped: set[int], what: str, kind: str) -> None:
@@ -112,20 +130,21 @@ class PlaceHistoryMixin:
             del self.kept[r]
         self.free |= dropped
 
-    def _open_free_loops(self, whole: Mapping[int, set[int]]) -> None:
-        """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`)."""
+    def _open_free_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset()) -> None:
+        """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`);
+        the ``frontier`` robots count as part of the map and stay."""
         ev = self._evidence()
         if ev is None:
-            logger.info("final map: no touch recorded, loops left as they are")
+            logger.info("map: no touch recorded, loops left as they are")
             return
         xy, points, clusters = ev
-        where = {r: (r, self.place.get(r, 0)) for r in self.kept if (r, self.place.get(r, 0)) in xy}
+        where = {r: (r, self.place.get(r, 0)) for r in set(self.kept) | set(frontier) if (r, self.place.get(r, 0)) in xy}
         sub = nx.Graph()
         sub.add_nodes_from(where.values())
         sub.add_edges_from((where[a], where[b]) for a in where for b in whole.get(a, ()) if b in where)
         cochain = crossing_cochains(sub.edges(), xy, points)
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
-        left = open_free_loops(sub, set(where.values()), cochain, g)
-        logger.info("final map: %d obstacle points in %d groups from %d places", len(points), len(clusters), len(xy))
-        self._drop_from_map({r for r, p in where.items() if p not in left}, "final map: robots on loops round free space dropped",
-                            "free_loops")
+        left = open_free_loops(sub, set(where.values()), cochain, g, protected={where[r] for r in frontier if r in where})
+        logger.info("map: %d obstacle points in %d groups from %d places", len(points), len(clusters), len(xy))
+        self._drop_from_map({r for r, p in where.items() if p not in left and r in self.kept},
+                            "map: robots on loops round free space dropped", "free_loops")

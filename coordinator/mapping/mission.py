@@ -70,7 +70,10 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     map's loops round free space, :mod:`coordinator.mapping.free_loops`), ``keep_loops``
     (1: a free robot whose trip would open a loop of the swarm round touched obstacles
     stays, as a link), ``touch_depth`` (layout units, 0.25: how far inside the obstacle a
-    touch point goes), ``fragile`` (0.9: links longer than this share of the longest link
+    touch point goes), ``void`` (layout units, 0 = off: also count as obstacle the parts of
+    the layout farther than this from every place, :func:`~coordinator.mapping.free_loops.void_points`),
+    ``clean_cycles`` (1: the final map's clean-up, loops round free space and dead ends, at
+    every cycle close too, 𝒦^{i+1} held), ``fragile`` (0.9: links longer than this share of the longest link
     in the layout do not count as holding a loop), ``history_every`` (ticks, 5).
     """
 
@@ -95,6 +98,8 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.fragile = float(m.get("fragile", 0.9))
         self.thin_cycles = bool(m.get("thin_cycles", 1))
         self.prune = bool(m.get("prune", 1))
+        self.clean_cycles = bool(m.get("clean_cycles", 1))
+        self.void = float(m.get("void", 0.0))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
@@ -402,6 +407,15 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             dropped = set(self.kept) - thin
             self._drop_from_map(dropped, f"cycle {cycle}: map thinned", "thinned")
             free |= dropped
+        if self.clean_cycles:
+            # the final clean-up at every cycle, 𝒦^{i+1} held: the robots on loops round free
+            # floor and on dead ends are what the later cycles run short of (mapping-simple)
+            before = set(self.kept)
+            if self.free_loops:
+                self._open_free_loops(whole, set(res.frontier))
+            if self.prune:
+                self._prune_dead_ends(whole, set(res.frontier))
+            free |= before - set(self.kept)
         self.free = {r for r in free if self.failures[r] < self.max_failures}
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
         stage_count = len(adj) if self.stage_set is not None else len(self.deployed)

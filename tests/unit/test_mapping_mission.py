@@ -78,11 +78,12 @@ def test_mapping_loop_builds_one_loop_on_the_medial_axis(registered: None) -> No
 @pytest.mark.slow
 @pytest.mark.timeout(900)
 def test_mapping_quick_topology_holds_on_most_seeds(registered: None) -> None:
-    """Regression guard for the seed study of the README: 8 of seeds 1–10 passed when written."""
+    """Regression guard for the seed study of the README: 9 of seeds 1–10 passed when written
+    (8 before the clean-up at every cycle close)."""
     passed = []
     for seed in range(1, 11):
         summary, connected, beta1, far = _run_and_judge("mapping-quick", seed)
         assert far <= 1.0, (seed, far)  # the geometry holds on every seed
         if connected and beta1 == summary["holes"]:
             passed.append(seed)
-    assert len(passed) >= 8, passed
+    assert len(passed) >= 9, passed

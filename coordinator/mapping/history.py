@@ -54,11 +54,10 @@ class PlaceHistoryMixin:
         round an obstacle (the touch points of :mod:`coordinator.mapping.free_loops`; without
         them, any loop: β1 may not drop).
 
-        A loop that would then hang on a link that is long in the layout counts as opened,
-        also when it hung on such a link before t left. (Only a loop that t's leaving opens or
-        leaves on such a link would be the fairer test; it let mapping-simple seed 1 go on
-        past a loop that held every free robot, but mapping-quick lost its loop in 13 of
-        seeds 1–20 instead of 18.)
+        A loop that would then hang on a link that is long in the layout counts as opened;
+        for a robot next to such a link, also when the loop hung on it before t left. (That
+        for every robot stalled mapping-simple seed 1; for none, mapping-quick lost its loop
+        in 7 of seeds 1–20 instead of 2.)
         """
         if not self.keep_loops:
             return True
@@ -78,16 +77,49 @@ class PlaceHistoryMixin:
         before = enclosed_points(sub, cochain, mask)
         # without t, and without the links that are long in the layout: a loop that hangs
         # on a link near r_v once t has gone breaks at the first nudge (mapping-quick seed
-        # 10: a 0.96 m link went when the departing robot brushed past)
+        # 10: a 0.96 m link went when the departing robot brushed past). A robot that does
+        # not stand next to such a link of the loop is not held by a loop that hung on one
+        # before it left (mapping-simple seed 1: one loop over a long link held every free robot of
+        # cycle 3 in place, and half the room was never mapped)
         longest = max((math.dist(xy[a], xy[b]) for a, b in sub.edges()), default=0.0)
+        fragile = [(a, b) for a, b in sub.edges() if math.dist(xy[a], xy[b]) > self.fragile * longest]
         rest_sub = nx.Graph(sub.subgraph(set(sub) - {where.get(t)}))
-        rest_sub.remove_edges_from([(a, b) for a, b in rest_sub.edges()
-                                    if math.dist(xy[a], xy[b]) > self.fragile * longest])
-        lost_points = before & ~enclosed_points(rest_sub, cochain, mask)
+        rest_sturdy = rest_sub.copy()
+        rest_sturdy.remove_edges_from(fragile)
+        lost_points = before & ~enclosed_points(rest_sturdy, cochain, mask)
+        near = {where.get(t)} | (set(sub[where[t]]) if where.get(t) in sub else set())
+        if lost_points and not near & self._loop_long_links(sub, cochain, mask & lost_points, fragile):
+            sturdy = nx.Graph(sub)
+            sturdy.remove_edges_from(fragile)
+            lost_points = ((before & ~enclosed_points(rest_sub, cochain, mask))
+                           | (enclosed_points(sturdy, cochain, mask) & lost_points))
         lost = lost_points.bit_count()
         if lost >= 2:
             logger.debug("robot %d may not leave: %d of %d enclosed obstacle points would be lost", t, lost, before.bit_count())
         return lost < 2
+
+    @staticmethod
+    def _loop_long_links(sub: nx.Graph, cochain: Mapping[frozenset, int], points: int,
+                         fragile: list[tuple[Any, Any]]) -> set[Any]:
+        """Ends of the long links on the loops (of a cycle basis) that go round ``points``.
+
+        >>> from coordinator.mapping.free_loops import crossing_cochains
+        >>> xy = {0: (0, 0), 1: (1, 0), 2: (1, 1), 3: (0, 1), 4: (3, 0), 5: (5, 0)}
+        >>> g = nx.Graph([(0, 1), (1, 2), (2, 3), (3, 0), (1, 4), (4, 5)])
+        >>> c = crossing_cochains(g.edges(), xy, np.array([[0.5, 0.5]]))
+        >>> sorted(PlaceHistoryMixin._loop_long_links(g, c, 1, [(1, 2), (4, 5)]))
+        [1, 2]
+        """
+        long = {frozenset(e) for e in fragile}
+        ends: set[Any] = set()
+        for cycle in nx.cycle_basis(sub):
+            links = [frozenset(e) for e in zip(cycle, cycle[1:] + cycle[:1])]
+            v = 0
+            for e in links:
+                v ^= cochain[e]
+            if v & points:
+                ends |= {x for e in links if e in long for x in e}
+        return ends
 
     def _evidence(self) -> tuple[dict, Any, list[int]] | None:
         """Layout of every place, obstacle points and their groups (None before any touch)."""

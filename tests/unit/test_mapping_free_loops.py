@@ -186,35 +186,39 @@ def test_layout_of_two_pieces_keeps_both() -> None:
     assert all(math.isfinite(v) for p in lay.values() for v in p)
 
 
+def _to_truth(lay: dict, xy: dict):
+    """The similarity that best maps the layout of the places (k, 0) onto the true positions."""
+    keys = sorted(xy)
+    a = np.array([complex(*lay[(k, 0)]) for k in keys])
+    t = np.array([complex(*xy[k]) for k in keys])
+    s = np.vdot(a - a.mean(), t - t.mean()) / np.vdot(a - a.mean(), a - a.mean())
+    return lambda p: (complex(*p) - a.mean()) * s + t.mean()
+
+
+def _void_inside(xy: dict, hole, rng) -> tuple[list, object]:
+    """Void points of the layout, in true coordinates, well inside the robots' hull."""
+    from shapely.geometry import MultiPoint, Point
+
+    h, _ = _history(xy, hole, rng, touch_near=0.0)
+    assert not any(h.touch.values())
+    lay = embed_places(h)
+    to_truth = _to_truth(lay, xy)
+    hull = MultiPoint(list(xy.values())).convex_hull.buffer(-0.3)
+    pts = [to_truth(p) for p in void_points(lay, h.graph())]
+    return [Point(z.real, z.imag) for z in pts if hull.contains(Point(z.real, z.imag))], hull
+
+
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_void_points_inside_the_swarm_lie_in_the_untouched_obstacle(seed: int) -> None:
     """A 1.9 m × 1.6 m obstacle nobody touched: the layout's void points inside the lattice
     fall in it (true positions by the similarity fit), and there are some; none in the open
     room without an obstacle."""
-    from shapely.geometry import MultiPoint, Point, box
+    from shapely.geometry import box
 
     rng = np.random.default_rng(seed)
     hole = (2.0, 1.4, 3.9, 3.0)
-    xy = _lattice(rng, hole)
-    h, _ = _history(xy, hole, rng, touch_near=0.0)
-    assert not any(h.touch.values())
-    lay = embed_places(h)
-    keys = sorted(xy)
-    a = np.array([complex(*lay[(k, 0)]) for k in keys])
-    t = np.array([complex(*xy[k]) for k in keys])
-    s = np.vdot(a - a.mean(), t - t.mean()) / np.vdot(a - a.mean(), a - a.mean())
-    hull = MultiPoint([xy[k] for k in keys]).convex_hull.buffer(-0.3)
-    pts = [(complex(*p) - a.mean()) * s + t.mean() for p in void_points(lay, h.graph())]
-    inner = [Point(z.real, z.imag) for z in pts if hull.contains(Point(z.real, z.imag))]
+    inner, _ = _void_inside(_lattice(rng, hole), hole, rng)
     assert len(inner) >= 3
     assert all(box(*hole).contains(p) for p in inner)
-    open_xy = _lattice(np.random.default_rng(seed), None)
-    h0, _ = _history(open_xy, None, rng)
-    lay0 = embed_places(h0)
-    keys0 = sorted(open_xy)
-    a0 = np.array([complex(*lay0[(k, 0)]) for k in keys0])
-    t0 = np.array([complex(*open_xy[k]) for k in keys0])
-    s0 = np.vdot(a0 - a0.mean(), t0 - t0.mean()) / np.vdot(a0 - a0.mean(), a0 - a0.mean())
-    hull0 = MultiPoint([open_xy[k] for k in keys0]).convex_hull.buffer(-0.3)
-    z0 = [(complex(*p) - a0.mean()) * s0 + t0.mean() for p in void_points(lay0, h0.graph())]
-    assert not [z for z in z0 if hull0.contains(Point(z.real, z.imag))]
+    empty, _ = _void_inside(_lattice(np.random.default_rng(seed), None), None, rng)
+    assert not empty

@@ -145,12 +145,13 @@ class PlaceHistoryMixin:
             self._evidence_key = key
         return self._evidence_cache
 
-    def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int]) -> None:
+    def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int], keep: set[int] = frozenset()) -> None:
         """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
-        chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier."""
+        chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier (nor a
+        robot of ``keep``)."""
         members = set(self.kept) | set(frontier)
-        self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), members, self.tips | frontier),
-                            "final map: robots on dead ends dropped", "dead_ends")
+        self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), members, self.tips | frontier | keep),
+                            "map: robots on dead ends dropped", "dead_ends")
 
     def _drop_from_map(self, dropped: set[int], what: str, kind: str) -> None:
         """Robots leave the map and become free; ``what`` heads the log line, ``kind`` is

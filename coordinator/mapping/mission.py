@@ -73,7 +73,8 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     touch point goes), ``void`` (layout units, 0 = off: also count as obstacle the parts of
     the layout farther than this from every place, :func:`~coordinator.mapping.free_loops.void_points`),
     ``clean_cycles`` (1: the final map's clean-up, loops round free space and dead ends, at
-    every cycle close too, 𝒦^{i+1} held), ``fragile`` (0.9: links longer than this share of the longest link
+    every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
+    last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole), ``fragile`` (0.9: links longer than this share of the longest link
     in the layout do not count as holding a loop), ``history_every`` (ticks, 5).
     """
 
@@ -100,6 +101,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.prune = bool(m.get("prune", 1))
         self.clean_cycles = bool(m.get("clean_cycles", 1))
         self.void = float(m.get("void", 0.0))
+        self.trim_frontier = bool(m.get("trim_frontier", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
@@ -444,7 +446,11 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
                 self._drop_from_map(set(self.kept) - thin, "final map thinned", "thinned")
             if self.free_loops:
                 self._open_free_loops(whole)
-            if self.prune:
+            if self.prune and self.trim_frontier:
+                # mapping has stopped: the last frontier is no growing end any more, so
+                # chains of 𝒦 robots that hang off the map go (GVG branches stay)
+                self._prune_dead_ends(whole, set(), {r for r, (_, role) in self.kept.items() if role != "frontier"})
+            elif self.prune:
                 self._prune_dead_ends(whole, set(res.frontier))
             self.final = True
             self.done = True

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from coordinator.mapping.redundant import is_redundant, remove_redundant_vertices
-from coordinator.mapping.retract import release_free, thin_map
+from coordinator.mapping.retract import prune_dead_ends, release_free, thin_map
 from coordinator.mapping.wavefront import compute_gvg
 from tests.unit.test_mapping_wavefront import flag_betti, room_with_square_obstacle
 
@@ -78,3 +78,19 @@ def test_thin_map_keeps_topology_and_protected_robots_and_leaves_nothing_redunda
         return graph.has_edge(a, b) and graph.has_edge(b, c) and graph.has_edge(a, c)
 
     assert not any(is_redundant(v, thin, graph, tri) for v in thin - protected)
+
+
+def test_trimming_the_last_frontier_drops_only_its_hanging_chains() -> None:
+    """Mapping stopped: a ring (the map's loop, GVG robots 0–5) with a GVG branch 6–7 ending
+    at frontier robots 8–9, and a chain of frontier robots 10–12 hanging off robot 3. With
+    the GVG robots kept (``trim_frontier``), the frontier chain 10–12 and the frontier end
+    8–9 go; the branch 6–7 stays, and the ring's β0, β1 do not change."""
+    g = nx.cycle_graph(6)
+    g.add_edges_from([(0, 6), (6, 7), (7, 8), (8, 9), (3, 10), (10, 11), (11, 12)])
+    gvg = set(range(8))
+    left = prune_dead_ends(g, set(g), gvg)
+    assert left == gvg
+    sub = g.subgraph(left)
+    assert nx.is_connected(sub) and len(nx.cycle_basis(sub)) == 1
+    # with the frontier protected (the old final pass) nothing goes
+    assert prune_dead_ends(g, set(g), {8, 9, 10, 11, 12}) == set(g)

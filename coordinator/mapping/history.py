@@ -79,8 +79,8 @@ class PlaceHistoryMixin:
         # on a link near r_v once t has gone breaks at the first nudge (mapping-quick seed
         # 10: a 0.96 m link went when the departing robot brushed past). A robot that does
         # not stand next to such a link of the loop is not held by a loop that hung on one
-        # before it left (mapping-simple seed 1: one loop over a long link held every free robot of
-        # cycle 3 in place, and half the room was never mapped)
+        # before it left (mapping-simple seed 1: one loop over a long link held every free
+        # robot of cycle 3 in place, and half the room was never mapped)
         longest = max((math.dist(xy[a], xy[b]) for a, b in sub.edges()), default=0.0)
         fragile = [(a, b) for a, b in sub.edges() if math.dist(xy[a], xy[b]) > self.fragile * longest]
         rest_sub = nx.Graph(sub.subgraph(set(sub) - {where.get(t)}))
@@ -95,7 +95,8 @@ class PlaceHistoryMixin:
                            | (enclosed_points(sturdy, cochain, mask) & lost_points))
         lost = lost_points.bit_count()
         if lost >= 2:
-            logger.debug("robot %d may not leave: %d of %d enclosed obstacle points would be lost", t, lost, before.bit_count())
+            logger.debug("robot %d may not leave: %d of %d enclosed obstacle points would be lost",
+                         t, lost, before.bit_count())
         return lost < 2
 
     @staticmethod
@@ -138,14 +139,13 @@ class PlaceHistoryMixin:
             points = points[inside]
             if self.void:
                 # and the parts of the layout no robot ever stood near: obstacles it never touched
-                voids = void_points(xy, history, clearance=self.void)
-                groups = groups + [((1 << len(voids)) - 1) << len(points)] if len(voids) else groups
-                points = np.vstack([points, voids])
+                points = np.vstack([points, void_points(xy, history, clearance=self.void)])
             self._evidence_cache = (xy, points, groups) if len(points) else None
             self._evidence_key = key
         return self._evidence_cache
 
-    def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int], keep: set[int] = frozenset()) -> None:
+    def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int],
+                         keep: set[int] = frozenset()) -> None:
         """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
         chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier (nor a
         robot of ``keep``)."""

@@ -74,8 +74,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     the layout farther than this from every place, :func:`~coordinator.mapping.free_loops.void_points`),
     ``clean_cycles`` (1: the final map's clean-up, loops round free space and dead ends, at
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
-    last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole), ``fragile`` (0.9: links longer than this share of the longest link
-    in the layout do not count as holding a loop), ``history_every`` (ticks, 5).
+    last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
+    ``fragile`` (0.9: links longer than this share of the longest link in the layout do
+    not count as holding a loop), ``history_every`` (ticks, 5).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

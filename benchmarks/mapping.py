@@ -126,16 +126,6 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
     }
 
 
-def _value(text: str) -> object:
-    """A ``--set`` value: a number, true/false, or the text itself."""
-    import json
-
-    try:
-        return json.loads(text)
-    except ValueError:
-        return text
-
-
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--only", help="run only this scenario name or map name")
@@ -146,12 +136,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="scenario override for every run, e.g. mission.void=1.0 (repeatable)")
     args = p.parse_args(argv)
-    extra = {}
-    for kv in args.set:
-        key, sep, value = kv.partition("=")
-        if not sep or not key:
-            p.error(f"--set {kv!r}: expected KEY=VALUE")
-        extra[key] = _value(value)
+    from swarm_runtime.cli import _parse_set  # the same override syntax as `swarm run --set`
+
+    try:
+        extra = _parse_set(args.set)
+    except ValueError as exc:
+        p.error(str(exc))
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
               "dropped thin/loops/ends", "β0", "β1",

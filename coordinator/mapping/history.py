@@ -61,11 +61,10 @@ class PlaceHistoryMixin:
         """
         if not self.keep_loops:
             return True
-        graph = self._graph(whole)
-        rest = graph.subgraph(set(graph) - {t})
-        if nx.number_connected_components(rest) > nx.number_connected_components(graph):
+        if self._would_split(t, whole):
             logger.debug("robot %d may not leave: it would split the swarm", t)
             return False
+        graph = self._graph(whole)
         ev = self._evidence()
         if ev is None:
             return betti(rest)[1] >= betti(graph)[1]
@@ -91,13 +90,33 @@ class PlaceHistoryMixin:
         if lost_points and not near & self._loop_long_links(sub, cochain, mask & lost_points, fragile):
             sturdy = nx.Graph(sub)
             sturdy.remove_edges_from(fragile)
+            # ... and a loop the map itself already holds, even over a long link, does not
+            # hold it either: the map's clean-up at the cycle's close keeps that loop and
+            # drops the robots held for it, which were held again in the next cycle
+            # (mapping-simple seed 1: ten free robots, cycle after cycle)
+            members = {where[r] for r in set(self.kept) | set(self.stage_set or ()) if r in where and r != t}
+            mapped = enclosed_points(nx.Graph(sub.subgraph(members)), cochain, mask) if self.map_loops else 0
             lost_points = ((before & ~enclosed_points(rest_sub, cochain, mask))
-                           | (enclosed_points(sturdy, cochain, mask) & lost_points))
+                           | (enclosed_points(sturdy, cochain, mask) & lost_points & ~mapped))
         lost = lost_points.bit_count()
-        if lost >= 2:
+        if lost >= self.hold_points:
             logger.debug("robot %d may not leave: %d of %d enclosed obstacle points would be lost",
                          t, lost, before.bit_count())
-        return lost < 2
+        return lost < self.hold_points
+
+    def _would_split(self, t: int, whole: Mapping[int, set[int]]) -> bool:
+        """Whether robot ``t`` leaving cuts robots that matter (:meth:`_pieces`) off the rest."""
+        graph = self._graph(whole)
+        return self._pieces(graph.subgraph(set(graph) - {t})) > self._pieces(graph)
+
+    def _pieces(self, graph: nx.Graph) -> int:
+        """Pieces of ``graph`` that hold a robot that matters: a map robot (kept or of the
+        stage's frontier) or a free robot that can still be sent out. A robot given up
+        after failed trips does not hold the robot it hangs on (mapping-simple seed 1: one
+        such robot held its neighbour as a link in eight cycles running)."""
+        matters = set(self.kept) | set(self.stage_set or ()) | {
+            r for r in self.free if self.failures[r] < self.max_failures}
+        return sum(1 for piece in nx.connected_components(graph) if piece & matters)
 
     @staticmethod
     def _loop_long_links(sub: nx.Graph, cochain: Mapping[frozenset, int], points: int,
@@ -134,6 +153,12 @@ class PlaceHistoryMixin:
             # a point in a group of fewer than three is a stray bump, not an obstacle; each
             # remaining point counts on its own (a majority vote per group failed where an
             # obstacle's points chained onto a nearby wall's: the loop round it held only part)
+            if self.covered_points and len(points):
+                # a point inside a triangle of places that stood together lies in covered
+                # floor: a layout error (mapping-simple seed 1: loops of the old, dense part
+                # of the swarm held free robots on two such points, cycle after cycle)
+                covered = in_triangles(history, crossing_cochains(history.edges(), xy, points))
+                points = points[[i for i in range(len(points)) if not covered >> i & 1]]
             groups = cluster_points(points)
             inside = [i for i in range(len(points)) if any(c >> i & 1 for c in groups)]
             points = points[inside]

@@ -76,7 +76,12 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
     last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
     ``fragile`` (0.9: links longer than this share of the longest link in the layout do
-    not count as holding a loop), ``history_every`` (ticks, 5).
+    not count as holding a loop), ``hold_points`` (obstacle points a free robot's leaving
+    must take out of every loop before it is held, 3), ``covered_points`` (1: touch points
+    that the layout puts inside a triangle of places that stood together are dropped as
+    layout errors), ``order`` ("farthest": the free robot farthest from the frontier goes
+    first; "nearest": the nearest one that no other robot hangs on), ``history_every``
+    (ticks, 5).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -85,6 +90,15 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.gamma = float(m.get("gamma", GAMMA))
         self.back_margin = float(m.get("back_margin", 0.3))
         self.min_refs = int(m.get("min_refs", 2))
+        self.order = str(m.get("order", "farthest"))
+        self.tip_rule = str(m.get("tips", "all"))
+        self.stitch_rule = str(m.get("stitch", "tree"))
+        if self.stitch_rule not in ("tree", "minimal"):
+            raise ValueError(f"mission.stitch: {self.stitch_rule!r} is not one of tree, minimal")
+        if self.tip_rule not in ("all", "corners"):
+            raise ValueError(f"mission.tips: {self.tip_rule!r} is not one of all, corners")
+        if self.order not in ("farthest", "nearest"):
+            raise ValueError(f"mission.order: {self.order!r} is not one of farthest, nearest")
         self.max_failures = int(m.get("max_failures", 3))
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
         self.close_test_dist = float(m.get("close_test_dist", 0.5))
@@ -96,12 +110,15 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.retract = bool(m.get("retract", 1))
         self.free_loops = bool(m.get("free_loops", 1))
         self.keep_loops = bool(m.get("keep_loops", 1))
+        self.hold_points = int(m.get("hold_points", 2))
+        self.map_loops = bool(m.get("map_loops", 1))
         self.touch_depth = float(m.get("touch_depth", 0.25))
         self.fragile = float(m.get("fragile", 0.9))
         self.thin_cycles = bool(m.get("thin_cycles", 1))
         self.prune = bool(m.get("prune", 1))
         self.clean_cycles = bool(m.get("clean_cycles", 1))
         self.void = float(m.get("void", 0.0))
+        self.covered_points = bool(m.get("covered_points", 1))
         self.trim_frontier = bool(m.get("trim_frontier", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
@@ -188,7 +205,12 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         targets = {v for h in sides for v in (h.i, h.j)}
         while True:
             path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
-            if path is None or self._may_leave(path[0], whole):
+            if path is None:
+                break
+            if self.order == "nearest" and self._would_split(path[0], whole):
+                usable.discard(path[0])  # robots hang on it: it goes after them
+                continue
+            if self._may_leave(path[0], whole):
                 break
             # the swarm closed a loop through this free robot since Λ was computed
             # (mapping-quick seed 3: the only loop round the obstacle left with a trip)
@@ -234,7 +256,10 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         reach = [r for r in usable if r in dist]
         if not reach:
             return None
-        start = max(reach, key=lambda r: (dist[r], -r))
+        if self.order == "nearest":
+            start = min(reach, key=lambda r: (dist[r], r))
+        else:
+            start = max(reach, key=lambda r: (dist[r], -r))
         return list(reversed(paths[start]))
 
     def _visit(self, tick: int, out: MissionOutput, bearings: Mapping[int, Mapping[int, float]],
@@ -379,7 +404,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         _, whole = self._whole(bearings)
         res = close_stage(adj, R.triangles(), bearings, fence.obstacle_edges, sides,
                           self.old_frontier_edges, set(self.kept) | set(self.apgvg_prev), self.touch,
-                          self.n_touch, self.gamma, context_adj=whole)
+                          self.n_touch, self.gamma, context_adj=whole, minimal_stitch=self.stitch_rule == "minimal")
         cycle = self.stage
         for r in res.gvg.vertices:
             self.kept.setdefault(r, (cycle, "gvg"))
@@ -393,7 +418,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         for r in joins:
             self.kept.setdefault(r, (cycle, "link"))
         self.g_all.update({r: float(x) for r, x in res.gvg.wavefront.g.items()})
-        self.tips |= {r for r in res.gvg.vertices if res.gvg.wavefront.g.get(r) == 0.0}
+        self.tips |= self._tips(res.gvg, adj)
         leftover = {r for r in self.free if r not in adj}
         free = (set(res.free) | leftover) - joins
         if self.retract:
@@ -460,6 +485,20 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             self._goto_phase("settle")
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
         out.publish["apgvg"] = self._apgvg_blob()
+
+    def _tips(self, gvg: Any, adj: Mapping[int, set[int]]) -> set[int]:
+        """GVG robots on 𝒪 (g = 0) that end a branch of the map.
+
+        ``tips = "corners"``: only those at or next to a concave corner of §4.2.1, where a
+        branch of the true GVG meets the walls. Elsewhere two segments of 𝒪 meet at a
+        gap in the obstacle subcomplex (a stretch of wall no robot touched), and the branch
+        to that spot runs into the wall, off the medial axis. ``"all"``: every one.
+        """
+        on_wall = {r for r in gvg.vertices if gvg.wavefront.g.get(r) == 0.0}
+        if self.tip_rule == "all":
+            return on_wall
+        corners = set(gvg.corners)
+        return {r for r in on_wall if r in corners or corners & set(adj.get(r, ()))}
 
     @staticmethod
     def _graph(whole: Mapping[int, set[int]]) -> Any:

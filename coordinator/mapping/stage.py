@@ -100,6 +100,7 @@ def close_stage(
     n_touch: int = 8,
     gamma: float = GAMMA,
     context_adj: Mapping[int, Collection[int]] | None = None,
+    minimal_stitch: bool = False,
 ) -> StageClose:
     """APGVG^{i+1}, 𝒦^{i+1}, 𝒮^i and Λ^{i+1} of one cycle (Algorithm 6, lines 3–6).
 
@@ -127,6 +128,8 @@ def close_stage(
         Number of touch sectors.
     gamma : float
         Corner threshold of §4.2.1.
+    minimal_stitch : bool
+        𝒮^i as the least joins (``minimal`` of :func:`~coordinator.mapping.stitching.stitch`).
 
     Returns
     -------
@@ -153,7 +156,7 @@ def close_stage(
     context = graph.copy()
     for a, nb in (context_adj or {}).items():
         context.add_edges_from((a, b) for b in nb)
-    stitched = stitch(old_graph, apgvg_old, gvg.vertices, context) if old_edges else set()
+    stitched = stitch(old_graph, apgvg_old, gvg.vertices, context, minimal_stitch) if old_edges else set()
     links = connect(set(gvg.vertices) | set(frontier) | set(stitched), graph, gvg.wavefront.g)
     free = redeployable(graph.nodes, set(gvg.vertices) | links, frontier, stitched)
     open_keys = {(min(i, j), max(i, j), s if i < j else -s) for i, j, s in frontier_sides}

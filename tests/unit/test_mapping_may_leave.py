@@ -5,6 +5,7 @@ one of its links long, and two tails of robots hanging off the ring."""
 from __future__ import annotations
 
 import math
+from collections import Counter
 
 import numpy as np
 
@@ -26,8 +27,17 @@ class _Probe(PlaceHistoryMixin):
         self.touch_depth = 0.25
         self.fragile = 0.9
         self.void = 0.0
+        self.hold_points = 2
+        self.covered_points = True
+        self.map_loops = True
         self._evidence_key = None
         self._evidence_cache = None
+        # every robot is a free robot that can still be sent out, unless a test says otherwise
+        self.kept: dict[int, tuple[int, str]] = {}
+        self.stage_set: set[int] | None = None
+        self.free = set(range(30))
+        self.failures: Counter[int] = Counter()
+        self.max_failures = 3
 
 
 def _case() -> tuple[_Probe, dict[int, set[int]]]:
@@ -75,3 +85,70 @@ def test_a_robot_next_to_the_long_link_is_held_one_far_from_it_is_not() -> None:
     whole2[10] -= {11}
     probe2, _ = _case()
     assert probe2._may_leave(10, whole2)
+
+
+def test_a_robot_given_up_does_not_hold_the_robot_it_hangs_on() -> None:
+    probe, whole = _case()
+    whole2 = {k: set(v) for k, v in whole.items() if k != 12}
+    whole2[11] -= {12}
+    probe.free -= {11}  # robot 11 failed its trips: no longer free, nor on the map
+    probe.failures[11] = 3
+    assert probe._may_leave(10, whole2)  # only 11 hangs on 10, and 11 no longer matters
+    probe.kept[11] = (1, "gvg")  # ... but a map robot does
+    assert not probe._may_leave(10, whole2)
+
+
+def test_touch_points_inside_a_triangle_of_places_are_dropped() -> None:
+    # three robots that stood together (a 2-simplex of the history); robot 0 "touched"
+    # three times into the triangle (impossible: that floor was covered) and three times out
+    xy = {0: (0.0, 0.0), 1: (1.0, 0.0), 2: (0.5, math.sqrt(3) / 2)}
+    readings = {a: [(b, math.atan2(xy[b][1] - xy[a][1], xy[b][0] - xy[a][0])) for b in xy if b != a] for a in xy}
+    inward, outward = math.pi / 6, math.pi + math.pi / 6
+    touch = {0: [inward + d for d in (-0.1, 0.0, 0.1)] + [outward + d for d in (-0.1, 0.0, 0.1)]}
+    for covered, expected in ((True, 3), (False, 6)):
+        h = PlacementHistory()
+        h.observe({k: 0 for k in xy}, readings, touch)
+        probe = _Probe(h)
+        probe.covered_points = covered
+        ev = probe._evidence()
+        assert ev is not None
+        _, points, _ = ev
+        assert len(points) == expected
+        if covered:  # the ones left are those outside, on the far side of robot 0
+            assert np.all(points[:, 0] < 0.0)
+
+
+def _case_with_bypass() -> tuple[_Probe, dict[int, set[int]]]:
+    """The ring, its long link 7-0 bypassed outside by the chain 7-30-31-32-0 of short links."""
+    probe, whole = _case()
+    angles = [2 * math.pi * k / 8.6 for k in range(8)]
+    xy = {k: (math.cos(a), math.sin(a)) for k, a in enumerate(angles)}
+    for k, a in zip((30, 31, 32), (5.3, 5.75, 6.2)):
+        xy[k] = (1.5 * math.cos(a), 1.5 * math.sin(a))
+    for k, p in ((10, 1.7), (11, 2.4), (12, 3.1)):
+        xy[k] = tuple(np.array(xy[3]) * p)
+    xy[20] = tuple(np.array(xy[0]) * 1.7)
+    for a, b in ((7, 30), (30, 31), (31, 32), (32, 0)):
+        whole.setdefault(a, set()).add(b)
+        whole.setdefault(b, set()).add(a)
+    readings = {a: [(b, math.atan2(xy[b][1] - xy[a][1], xy[b][0] - xy[a][0])) for b in whole[a]] for a in xy}
+    touch = {k: [math.atan2(-xy[k][1], -xy[k][0]) + d for d in (-0.15, 0.0, 0.15)] for k in range(8)}
+    h = PlacementHistory()
+    h.observe({k: 0 for k in xy}, readings, touch)
+    probe.places = h
+    return probe, whole
+
+
+def test_a_loop_the_map_holds_over_a_long_link_does_not_hold_a_free_robot() -> None:
+    # robot 31 is on the only loop round the points that has no long link; without it the
+    # loop hangs on 7-0. While the ring is free robots too, 31 is held; once the ring is
+    # the map's, the map keeps that loop and 31 may go (it stands far from the long link)
+    probe, whole = _case_with_bypass()
+    assert not probe._may_leave(31, whole)
+    probe.kept = {k: (1, "gvg") for k in range(8)}
+    assert probe._may_leave(31, whole)
+    probe.map_loops = False
+    assert not probe._may_leave(31, whole)
+    # a robot of the map's loop itself is still held, whatever the map holds
+    probe.map_loops = True
+    assert not probe._may_leave(3, whole)

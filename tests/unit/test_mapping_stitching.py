@@ -120,3 +120,22 @@ def test_stitch_on_a_frontier_with_a_loop_spans_all_terminals() -> None:
 )
 def test_algorithm_6_stops_when_k_or_lambda_is_empty(frontier, free, done) -> None:
     assert finished(frontier, free) is done
+
+
+def test_the_least_stitch_keeps_the_loop_and_drops_chains_the_new_apgvg_joins() -> None:
+    k1 = {v for v in FREE if v[1] == SPLIT}
+    g1, a1 = stage(0, SPLIT, k1, set())
+    g2, a2 = stage(SPLIT, H - 1, set(), k1)
+    k1_graph = FULL.subgraph(k1)
+    plain = stitch(k1_graph, a1.vertices, a2.vertices, g2)
+    least = stitch(k1_graph, a1.vertices, a2.vertices, g2, minimal=True)
+    assert least <= plain
+    # the loop round the obstacle closes through one join per frontier component
+    assert flag_betti(FULL, set(a1.vertices) | set(a2.vertices) | least) == [1, 1]
+    # a frontier chain between two branches already joined below it is not kept
+    frontier = nx.path_graph(9)
+    graph = nx.path_graph(9)
+    graph.add_edges_from([(0, 50), (50, 51), (51, 8)])  # the new APGVG joins 0 and 8
+    assert stitch(frontier, {4}, {0, 8, 50, 51}, graph) == set(range(9))
+    least = stitch(frontier, {4}, {0, 8, 50, 51}, graph, minimal=True)
+    assert least == {0, 1, 2, 3, 4}  # one join of the old branch to the new, the nearer end

@@ -65,9 +65,10 @@ class PlaceHistoryMixin:
             logger.debug("robot %d may not leave: it would split the swarm", t)
             return False
         graph = self._graph(whole)
+        self._held = None
         ev = self._evidence()
         if ev is None:
-            return betti(rest)[1] >= betti(graph)[1]
+            return betti(graph.subgraph(set(graph) - {t}))[1] >= betti(graph)[1]
         xy, points, _ = ev
         where = {r: (r, self.place.get(r, 0)) for r in graph if (r, self.place.get(r, 0)) in xy}
         sub = nx.relabel_nodes(graph.subgraph(where), where, copy=True)
@@ -87,7 +88,8 @@ class PlaceHistoryMixin:
         rest_sturdy.remove_edges_from(fragile)
         lost_points = before & ~enclosed_points(rest_sturdy, cochain, mask)
         near = {where.get(t)} | (set(sub[where[t]]) if where.get(t) in sub else set())
-        if lost_points and not near & self._loop_long_links(sub, cochain, mask & lost_points, fragile):
+        length = {frozenset(e): math.dist(xy[e[0]], xy[e[1]]) for e in fragile} if self.weakest_link else None
+        if lost_points and not near & self._loop_long_links(sub, cochain, mask & lost_points, fragile, length):
             sturdy = nx.Graph(sub)
             sturdy.remove_edges_from(fragile)
             # ... and a loop the map itself already holds, even over a long link, does not
@@ -102,7 +104,44 @@ class PlaceHistoryMixin:
         if lost >= self.hold_points:
             logger.debug("robot %d may not leave: %d of %d enclosed obstacle points would be lost",
                          t, lost, before.bit_count())
+            self._held = (t, lost_points, where, sub, cochain)
         return lost < self.hold_points
+
+    def _held_loop(self) -> set[int]:
+        """The robots of the shortest loop through the robot :meth:`_may_leave` last held
+        that goes round the points its leaving would lose (empty if none was held).
+
+        Holding that robot alone does not keep the loop: the loop's other free robots are
+        not on the map, so the clean-up at the cycle's close drops the held robot as a dead
+        end, and in the next cycle it is held again (mapping-simple seed 1: the loop round
+        the right-hand obstacle held four to six robots each cycle and never reached the
+        map). Paths run through the map's robots where they can (a link into a free robot
+        costs 3, into a map robot 1).
+        """
+        if self._held is None:
+            return set()
+        t, lost, where, sub, cochain = self._held
+        home = where[t]
+        on_map = {where[r] for r in set(self.kept) | set(self.stage_set or ()) if r in where}
+        rest = nx.Graph(sub.subgraph(set(sub) - {home}))
+        for a, b in rest.edges():
+            rest[a][b]["w"] = (1.0 if a in on_map else 3.0) + (1.0 if b in on_map else 3.0)
+        best: tuple[float, list] | None = None
+        nbrs = sorted(sub.neighbors(home))
+        for i, a in enumerate(nbrs):
+            if a not in rest:
+                continue
+            dist, paths = nx.single_source_dijkstra(rest, a, weight="w")
+            for b in nbrs[i + 1:]:
+                if b not in dist:
+                    continue
+                cycle = [home, *paths[b]]
+                v = 0
+                for x, y in zip(cycle, cycle[1:] + cycle[:1]):
+                    v ^= cochain[frozenset((x, y))]
+                if (v & lost).bit_count() >= self.hold_points and (best is None or dist[b] < best[0]):
+                    best = (dist[b], cycle)
+        return set() if best is None else {r for r, _ in best[1]}
 
     def _would_split(self, t: int, whole: Mapping[int, set[int]]) -> bool:
         """Whether robot ``t`` leaving cuts robots that matter (:meth:`_pieces`) off the rest."""
@@ -120,8 +159,14 @@ class PlaceHistoryMixin:
 
     @staticmethod
     def _loop_long_links(sub: nx.Graph, cochain: Mapping[frozenset, int], points: int,
-                         fragile: list[tuple[Any, Any]]) -> set[Any]:
-        """Ends of the long links on the loops (of a cycle basis) that go round ``points``.
+                         fragile: list[tuple[Any, Any]], length: Mapping[frozenset, float] | None = None) -> set[Any]:
+        """Ends of the long links on the loops (of a cycle basis) that go round ``points``;
+        with ``length`` (of each link, in the layout), of the longest one per loop only.
+
+        A large loop has many links near r_v (mapping-simple seed 1, cycle 5: 21 robots at
+        the ends of long links on the loop round one obstacle, and every free robot next to
+        one of them was held, ten in all); its weakest link is the one a passing robot is
+        likeliest to break.
 
         >>> from coordinator.mapping.free_loops import crossing_cochains
         >>> xy = {0: (0, 0), 1: (1, 0), 2: (1, 1), 3: (0, 1), 4: (3, 0), 5: (5, 0)}
@@ -129,6 +174,10 @@ class PlaceHistoryMixin:
         >>> c = crossing_cochains(g.edges(), xy, np.array([[0.5, 0.5]]))
         >>> sorted(PlaceHistoryMixin._loop_long_links(g, c, 1, [(1, 2), (4, 5)]))
         [1, 2]
+        >>> long = [(0, 1), (1, 2)]
+        >>> sorted(PlaceHistoryMixin._loop_long_links(g, c, 1, long)), sorted(PlaceHistoryMixin._loop_long_links(
+        ...     g, c, 1, long, {frozenset((0, 1)): 1.0, frozenset((1, 2)): 1.1}))
+        ([0, 1, 2], [1, 2])
         """
         long = {frozenset(e) for e in fragile}
         ends: set[Any] = set()
@@ -138,7 +187,10 @@ class PlaceHistoryMixin:
             for e in links:
                 v ^= cochain[e]
             if v & points:
-                ends |= {x for e in links if e in long for x in e}
+                weak = [e for e in links if e in long]
+                if length is not None and weak:
+                    weak = [max(weak, key=lambda e: (length[e], sorted(map(repr, e))))]
+                ends |= {x for e in weak for x in e}
         return ends
 
     def _evidence(self) -> tuple[dict, Any, list[int]] | None:

@@ -112,6 +112,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.keep_loops = bool(m.get("keep_loops", 1))
         self.hold_points = int(m.get("hold_points", 2))
         self.map_loops = bool(m.get("map_loops", 1))
+        self.weakest_link = bool(m.get("weakest_link", 1))
+        self.hold_loop = bool(m.get("hold_loop", 1))
+        self._held: tuple | None = None
         self.touch_depth = float(m.get("touch_depth", 0.25))
         self.fragile = float(m.get("fragile", 0.9))
         self.thin_cycles = bool(m.get("thin_cycles", 1))
@@ -216,9 +219,13 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             # (mapping-quick seed 3: the only loop round the obstacle left with a trip)
             t = path[0]
             logger.info("cycle %d: free robot %d holds a loop of the swarm: kept", self.stage, t)
-            self.kept[t] = (self.stage, "link")
-            self.free.discard(t)
-            usable.discard(t)
+            loop = ((self._held_loop() & self.free) - {t}) if self.hold_loop else set()
+            if loop:
+                logger.info("cycle %d: and the loop's other free robots with it: %s", self.stage, sorted(loop))
+            for r in {t} | loop:
+                self.kept[r] = (self.stage, "link")
+                self.free.discard(r)
+                usable.discard(r)
         if path is None:
             logger.info("no free robot can reach the frontier: closing cycle %d", self.stage)
             self._close(tick, out)

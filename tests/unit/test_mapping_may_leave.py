@@ -30,6 +30,8 @@ class _Probe(PlaceHistoryMixin):
         self.hold_points = 2
         self.covered_points = True
         self.map_loops = True
+        self.weakest_link = True
+        self._held = None
         self._evidence_key = None
         self._evidence_cache = None
         # every robot is a free robot that can still be sent out, unless a test says otherwise
@@ -152,3 +154,12 @@ def test_a_loop_the_map_holds_over_a_long_link_does_not_hold_a_free_robot() -> N
     # a robot of the map's loop itself is still held, whatever the map holds
     probe.map_loops = True
     assert not probe._may_leave(3, whole)
+
+
+def test_a_held_robot_brings_the_loop_it_holds() -> None:
+    probe, whole = _case()
+    assert probe._held_loop() == set()  # nothing held yet
+    assert not probe._may_leave(2, whole)
+    assert probe._held_loop() == set(range(8))  # the ring round the touch points, tails not
+    assert probe._may_leave(12, whole)
+    assert probe._held_loop() == set()

@@ -76,12 +76,20 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
     last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
     ``fragile`` (0.9: links longer than this share of the longest link in the layout do
-    not count as holding a loop), ``hold_points`` (obstacle points a free robot's leaving
-    must take out of every loop before it is held, 3), ``covered_points`` (1: touch points
-    that the layout puts inside a triangle of places that stood together are dropped as
-    layout errors), ``order`` ("farthest": the free robot farthest from the frontier goes
-    first; "nearest": the nearest one that no other robot hangs on), ``history_every``
-    (ticks, 5).
+    not count as holding a loop), ``history_every`` (ticks, 5).
+
+    Options measured and left off (figures in the README): ``hold_points`` (obstacle
+    points a free robot's leaving must take out of every loop before it is held, 2),
+    ``covered_points`` (0; 1: touch points that the layout puts inside a triangle of places
+    that stood together are dropped as layout errors), ``map_loops`` (0; 1: a loop the map
+    already holds, even over a long link, holds no free robot that stands away from that
+    link), ``weakest_link`` (0; 1: per loop only its longest link counts as long),
+    ``hold_loop`` (0; 1: a held free robot brings the rest of the loop it holds onto the
+    map), ``stitch`` ("tree": Fig 4.7b; "minimal": only the joins the new APGVG does not
+    already make, :func:`~coordinator.mapping.stitching.stitch`), ``tips`` ("all": every
+    GVG robot on 𝒪 ends a branch; "corners": only those at a concave corner), ``order``
+    ("farthest": the free robot farthest from the frontier goes first; "nearest": the
+    nearest one that no other robot hangs on).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -111,9 +119,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.free_loops = bool(m.get("free_loops", 1))
         self.keep_loops = bool(m.get("keep_loops", 1))
         self.hold_points = int(m.get("hold_points", 2))
-        self.map_loops = bool(m.get("map_loops", 1))
-        self.weakest_link = bool(m.get("weakest_link", 1))
-        self.hold_loop = bool(m.get("hold_loop", 1))
+        self.map_loops = bool(m.get("map_loops", 0))
+        self.weakest_link = bool(m.get("weakest_link", 0))
+        self.hold_loop = bool(m.get("hold_loop", 0))
         self._held: tuple | None = None
         self.touch_depth = float(m.get("touch_depth", 0.25))
         self.fragile = float(m.get("fragile", 0.9))
@@ -121,7 +129,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.prune = bool(m.get("prune", 1))
         self.clean_cycles = bool(m.get("clean_cycles", 1))
         self.void = float(m.get("void", 0.0))
-        self.covered_points = bool(m.get("covered_points", 1))
+        self.covered_points = bool(m.get("covered_points", 0))
         self.trim_frontier = bool(m.get("trim_frontier", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)

@@ -61,10 +61,10 @@ class PlaceHistoryMixin:
         """
         if not self.keep_loops:
             return True
-        if self._would_split(t, whole):
+        graph = self._graph(whole)
+        if self._would_split(t, graph):
             logger.debug("robot %d may not leave: it would split the swarm", t)
             return False
-        graph = self._graph(whole)
         self._held = None
         ev = self._evidence()
         if ev is None:
@@ -143,9 +143,9 @@ class PlaceHistoryMixin:
                     best = (dist[b], cycle)
         return set() if best is None else {r for r, _ in best[1]}
 
-    def _would_split(self, t: int, whole: Mapping[int, set[int]]) -> bool:
-        """Whether robot ``t`` leaving cuts robots that matter (:meth:`_pieces`) off the rest."""
-        graph = self._graph(whole)
+    def _would_split(self, t: int, graph: nx.Graph) -> bool:
+        """Whether robot ``t`` leaving cuts robots that matter (:meth:`_pieces`) off the rest
+        of the swarm's 1-skeleton ``graph``."""
         return self._pieces(graph.subgraph(set(graph) - {t})) > self._pieces(graph)
 
     def _pieces(self, graph: nx.Graph) -> int:

@@ -52,6 +52,14 @@ __all__ = ["MappingMission"]
 logger = logging.getLogger(__name__)
 
 
+def _one_of(m: Mapping[str, Any], key: str, choices: tuple[str, ...]) -> str:
+    """``m[key]`` (default: the first choice), or ValueError naming the field and the choices."""
+    value = str(m.get(key, choices[0]))
+    if value not in choices:
+        raise ValueError(f"mission.{key}: {value!r} is not one of {', '.join(choices)}")
+    return value
+
+
 class MappingMission(PlaceHistoryMixin, CoverageMission):
     """Coordinator of the mapping mission (dissertation §4.2, Algorithm 6).
 
@@ -98,15 +106,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.gamma = float(m.get("gamma", GAMMA))
         self.back_margin = float(m.get("back_margin", 0.3))
         self.min_refs = int(m.get("min_refs", 2))
-        self.order = str(m.get("order", "farthest"))
-        self.tip_rule = str(m.get("tips", "all"))
-        self.stitch_rule = str(m.get("stitch", "tree"))
-        if self.stitch_rule not in ("tree", "minimal"):
-            raise ValueError(f"mission.stitch: {self.stitch_rule!r} is not one of tree, minimal")
-        if self.tip_rule not in ("all", "corners"):
-            raise ValueError(f"mission.tips: {self.tip_rule!r} is not one of all, corners")
-        if self.order not in ("farthest", "nearest"):
-            raise ValueError(f"mission.order: {self.order!r} is not one of farthest, nearest")
+        self.order = _one_of(m, "order", ("farthest", "nearest"))
+        self.tip_rule = _one_of(m, "tips", ("all", "corners"))
+        self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal"))
         self.max_failures = int(m.get("max_failures", 3))
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
         self.close_test_dist = float(m.get("close_test_dist", 0.5))
@@ -218,7 +220,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
             if path is None:
                 break
-            if self.order == "nearest" and self._would_split(path[0], whole):
+            if self.order == "nearest" and self._would_split(path[0], self._graph(whole)):
                 usable.discard(path[0])  # robots hang on it: it goes after them
                 continue
             if self._may_leave(path[0], whole):

@@ -41,11 +41,6 @@ def _terminals(
     return {c for c in component if c in graph and any(u in branch for u in graph.neighbors(c))}
 
 
-def _spanning_subtree(component: nx.Graph, terminals: set[Hashable]) -> set[Hashable]:
-    """Vertices of the pruned BFS spanning tree of ``component`` that spans ``terminals``."""
-    return set(_spanning_tree(component, terminals).nodes)
-
-
 def _spanning_tree(component: nx.Graph, terminals: set[Hashable]) -> nx.Graph:
     """The pruned BFS spanning tree of ``component`` that spans ``terminals``."""
     root = min(terminals, key=_key)

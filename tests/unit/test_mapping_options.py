@@ -34,3 +34,8 @@ def test_tips_at_corners_only_drop_wall_robots_away_from_a_corner() -> None:
     assert MappingMission._tips(probe, gvg, adj) == {1, 2, 3}
     probe.tip_rule = "corners"
     assert MappingMission._tips(probe, gvg, adj) == {1}
+
+
+def test_a_bad_choice_names_the_field_and_the_choices() -> None:
+    with pytest.raises(ValueError, match=r"mission\.stitch: 'least' is not one of tree, minimal"):
+        MappingMission({"mission": {"stitch": "least"}, "sensing": {"r_v": 1.0}}, [1, 2], None)  # type: ignore[arg-type]

@@ -88,7 +88,8 @@ class PlaceHistoryMixin:
         rest_sturdy.remove_edges_from(fragile)
         lost_points = before & ~enclosed_points(rest_sturdy, cochain, mask)
         near = {where.get(t)} | (set(sub[where[t]]) if where.get(t) in sub else set())
-        length = {frozenset(e): math.dist(xy[e[0]], xy[e[1]]) for e in fragile} if self.weakest_link else None
+        length = ({frozenset(e): math.dist(xy[e[0]], xy[e[1]]) for e in fragile}
+                  if lost_points and self.weakest_link else None)
         if lost_points and not near & self._loop_long_links(sub, cochain, mask & lost_points, fragile, length):
             sturdy = nx.Graph(sub)
             sturdy.remove_edges_from(fragile)
@@ -96,7 +97,7 @@ class PlaceHistoryMixin:
             # hold it either: the map's clean-up at the cycle's close keeps that loop and
             # drops the robots held for it, which were held again in the next cycle
             # (mapping-simple seed 1: ten free robots, cycle after cycle)
-            members = {where[r] for r in set(self.kept) | set(self.stage_set or ()) if r in where and r != t}
+            members = {where[r] for r in self._map_robots() - {t} if r in where}
             mapped = enclosed_points(nx.Graph(sub.subgraph(members)), cochain, mask) if self.map_loops else 0
             lost_points = ((before & ~enclosed_points(rest_sub, cochain, mask))
                            | (enclosed_points(sturdy, cochain, mask) & lost_points & ~mapped))
@@ -122,7 +123,7 @@ class PlaceHistoryMixin:
             return set()
         t, lost, where, sub, cochain = self._held
         home = where[t]
-        on_map = {where[r] for r in set(self.kept) | set(self.stage_set or ()) if r in where}
+        on_map = {where[r] for r in self._map_robots() if r in where}
         rest = nx.Graph(sub.subgraph(set(sub) - {home}))
         for a, b in rest.edges():
             rest[a][b]["w"] = (1.0 if a in on_map else 3.0) + (1.0 if b in on_map else 3.0)
@@ -148,12 +149,16 @@ class PlaceHistoryMixin:
         of the swarm's 1-skeleton ``graph``."""
         return self._pieces(graph.subgraph(set(graph) - {t})) > self._pieces(graph)
 
+    def _map_robots(self) -> set[int]:
+        """The map's robots: those kept so far and the stage's frontier."""
+        return set(self.kept) | set(self.stage_set or ())
+
     def _pieces(self, graph: nx.Graph) -> int:
         """Pieces of ``graph`` that hold a robot that matters: a map robot (kept or of the
         stage's frontier) or a free robot that can still be sent out. A robot given up
         after failed trips does not hold the robot it hangs on (mapping-simple seed 1: one
         such robot held its neighbour as a link in eight cycles running)."""
-        matters = set(self.kept) | set(self.stage_set or ()) | {
+        matters = self._map_robots() | {
             r for r in self.free if self.failures[r] < self.max_failures}
         return sum(1 for piece in nx.connected_components(graph) if piece & matters)
 

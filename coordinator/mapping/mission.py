@@ -537,11 +537,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         1-skeleton of the whole swarm by :func:`~coordinator.mapping.stage.connect`, so
         Λ^{i+1} holds only robots whose leaving cannot disconnect the map.
         """
-        import networkx as nx
-
-        graph = nx.Graph()
-        graph.add_nodes_from(whole)
-        graph.add_edges_from((a, b) for a, nb in whole.items() for b in nb if b in whole)
+        graph = self._graph(whole)
         persistent = {r for r in set(self.kept) | frontier if r in graph}
         added = connect(persistent, graph, g) - persistent
         if added:

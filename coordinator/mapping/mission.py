@@ -112,7 +112,8 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.max_failures = int(m.get("max_failures", 3))
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
         self.close_test_dist = float(m.get("close_test_dist", 0.5))
-        self.close_tested: set[tuple[int, int, int]] = set()
+        self.close_tested: set[tuple[int, int, int]] = set()  # sides whose test is over
+        self.close_tried: dict[tuple[int, int, int], set[int]] = {}  # side -> robots that drove it
         self.close_testing: list[tuple[int, HalfEdge]] = []
         self.close_home: dict[int, dict[int, float]] = {}
         self.close_testing_last: list[tuple[int, HalfEdge]] = []
@@ -314,8 +315,10 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     def _phase_settle(self, tick: int, out: MissionOutput) -> None:
         if self.trip is not None and self.stage > 1 and not self._busy() and tick - self.phase_tick >= self.settle_ticks:
             bearings = self._bearings()
-            t, v = self.trip["robot"], self.trip["v"]
-            if v in bearings.get(t, {}) and t in bearings.get(v, {}):
+            t, v, w = self.trip["robot"], self.trip["v"], self.trip["w"]
+            # the placement needs v's bearing to its partner w too (mapping-quick seed 1:
+            # v lost sight of w while t travelled, and the placement raised KeyError)
+            if v in bearings.get(t, {}) and t in bearings.get(v, {}) and w in bearings.get(v, {}):
                 _, adj = self._complex(bearings)
                 self._visit(tick, out, bearings, adj)
                 return
@@ -361,13 +364,16 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             # one robot per side; no two neighbours in one round, and each mover keeps two
             # standing neighbours to home back on (one bearing does not fix a place: a robot
             # of mapping-quick seed 4 came back 0.5 m off and the map fell apart)
+            tried = self.close_tried.get(h.key, set())
             for v in (h.i, h.j):
                 nbrs = set(bearings.get(v, {}))
-                if (v in self.deployed and v not in movers and not nbrs & set(movers)
+                if (v not in tried and v in self.deployed and v not in movers and not nbrs & set(movers)
                         and len(nbrs - set(movers)) >= 2):
                     movers[v] = h
                     break
         if not self.close_test_dist or not movers:
+            # a side blocked from one end whose other end found no round to drive in
+            self.marks |= {k for k, tried in self.close_tried.items() if k not in self.close_tested}
             self._close(tick, out)
             return
         self.close_testing = []
@@ -380,7 +386,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             w, tv, _ = oriented(h, v)
             direction = math.remainder(bearings[v][w] + tv, 2 * math.pi)
             out.tasks.append(self._task(v, "openloop", dir=direction, dist=self.close_test_dist, test=1.0, speed=0.15))
-            self.close_tested.add(h.key)
+            self.close_tried.setdefault(h.key, set()).add(v)
             self.close_testing.append((v, h))
         self._goto_phase("closetesting")
 
@@ -389,8 +395,17 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             return
         for v, h in self.close_testing:
             o = self.obs.get(v)
-            if o is not None and o.info.get("blocked", 0.0) > 0.0:
+            if o is None or o.info.get("blocked", 0.0) <= 0.0:
+                self.close_tested.add(h.key)  # open: stays frontier
+                continue
+            # Blocked. A robot next to an obstacle corner bumps the corner while the side
+            # it shares with its partner faces open floor (mapping-loop seed 1: the side
+            # below the unexplored left of the obstacle went to 𝒪, the loop never closed),
+            # so the side goes to 𝒪 only when its other end is blocked too, or cannot drive.
+            other = h.j if v == h.i else h.i
+            if other in self.close_tried.get(h.key, set()) or other not in self.deployed:
                 self.marks.add(h.key)
+                self.close_tested.add(h.key)
         self.close_testing_last, self.close_testing = self.close_testing, []
         # The drive back is by odometry, which slides and bumps make inexact: a frontier
         # robot holds links of the map near r_v, so it homes back onto its old bearings.

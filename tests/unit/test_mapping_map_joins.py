@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from coordinator.coverage.fence import HalfEdge
 from coordinator.mapping.mission import MappingMission
 from swarm_msgs import Observation
 
@@ -55,12 +56,16 @@ def _obs(rid: int, nbrs: dict[int, float], n: int) -> Observation:
                        info={"task_n": float(n), "blocked": 0.0})
 
 
+def _side(i: int, j: int) -> HalfEdge:
+    return HalfEdge(i, j, 1, None, "frontier", "frontier")  # type: ignore[arg-type]
+
+
 def test_a_test_driven_frontier_robot_homes_back_only_when_it_drifted():
     m = mission()
     m.deployed = {0, 1, 2, 3}
     home = {1: 0.0, 2: math.pi / 2}
     m.close_home = {0: dict(home), 3: {1: 1.0, 2: 2.0}}
-    m.close_testing = [(0, None), (3, None)]  # type: ignore[list-item]
+    m.close_testing = [(0, _side(0, 1)), (3, _side(3, 1))]
     m.obs = {0: _obs(0, {1: 0.5, 2: math.pi / 2}, 1), 3: _obs(3, {1: 1.01, 2: 1.99}, 1)}
     m.tick = 10
     out = type("Out", (), {"tasks": []})()
@@ -72,8 +77,52 @@ def test_a_test_driven_frontier_robot_homes_back_only_when_it_drifted():
     assert m.phase == "closehoming"
     # a lost neighbour also sends it home
     m.waiting.clear()  # robot 0 is back
-    m.close_testing = [(3, None)]  # type: ignore[list-item]
+    m.close_testing = [(3, _side(3, 1))]
     m.obs[3] = _obs(3, {1: 1.0}, 1)
     out = type("Out", (), {"tasks": []})()
     m._phase_closetesting(11, out)
     assert [t.robot_id for t in out.tasks] == [3]
+
+
+def _blocked(rid: int, nbrs: dict[int, float], blocked: bool) -> Observation:
+    return Observation(robot_id=rid, tick=0, neighbours=tuple(sorted(nbrs.items())), status="stuck" if blocked else "arrived",
+                       info={"task_n": 1.0, "blocked": 1.0 if blocked else 0.0})
+
+
+def test_a_side_goes_to_the_obstacles_only_when_both_ends_are_blocked():
+    m = mission()
+    m.deployed = {0, 1, 2, 3}
+    side = _side(0, 1)
+    # robot 0 bumped an obstacle corner beside the side: its partner 1 gets a turn
+    m.close_tried = {side.key: {0}}
+    m.close_testing = [(0, side)]
+    m.obs = {0: _blocked(0, {1: 0.0, 2: 1.0}, True)}
+    m._phase_closetesting(10, type("Out", (), {"tasks": []})())
+    assert side.key not in m.marks and side.key not in m.close_tested
+    # robot 1 drives clear: the side stays frontier
+    m.close_tried[side.key].add(1)
+    m.close_testing = [(1, side)]
+    m.obs = {1: _blocked(1, {0: math.pi, 2: 2.0}, False)}
+    m._phase_closetesting(11, type("Out", (), {"tasks": []})())
+    assert side.key not in m.marks and side.key in m.close_tested
+    # both ends blocked: the side is an obstacle side
+    other = _side(2, 3)
+    m.close_tried = {other.key: {2, 3}}
+    m.close_testing = [(3, other)]
+    m.obs = {3: _blocked(3, {2: 0.0, 1: 1.0}, True)}
+    m._phase_closetesting(12, type("Out", (), {"tasks": []})())
+    assert other.key in m.marks
+
+
+def test_a_trip_whose_frontier_robot_lost_its_partner_is_dropped():
+    m = mission()
+    m.stage, m.phase, m.phase_tick = 2, "settle", 0
+    m.deployed = {0, 1, 2}
+    m.trip = {"robot": 0, "v": 1, "w": 2, "side": _side(1, 2)}
+    # t and v see each other, but v no longer sees its partner w
+    m.obs = {0: _blocked(0, {1: 0.0}, False), 1: _blocked(1, {0: math.pi}, False), 2: _blocked(2, {}, False)}
+    planned = []
+    m._plan = lambda tick, out: planned.append(tick)  # type: ignore[method-assign]
+    out = type("Out", (), {"tasks": []})()
+    m._phase_settle(m.settle_ticks + 1, out)
+    assert m.trip is None and out.tasks == [] and planned == [m.settle_ticks + 1]

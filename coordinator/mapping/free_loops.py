@@ -43,7 +43,7 @@ import numpy as np
 
 from coordinator.mapping.redundant import z2_beta1
 
-__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "void_points", "crossing_cochains", "cluster_points", "in_triangles", "enclosed_points", "obstacle_rank", "betti",
+__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "void_points", "crossing_cochains", "cluster_points", "graph_triangles", "in_triangles", "enclosed_points", "obstacle_rank", "betti",
            "open_free_loops"]
 
 Place = tuple[int, int]  # (robot id, place number)
@@ -285,7 +285,12 @@ def _insert(v: int, pivots: dict[int, int]) -> bool:
     return False
 
 
-def _triangles(graph: nx.Graph) -> list[tuple[Hashable, Hashable, Hashable]]:
+def graph_triangles(graph: nx.Graph) -> list[tuple[Hashable, Hashable, Hashable]]:
+    """The 3-cliques of ``graph``, each once.
+
+    >>> len(graph_triangles(nx.complete_graph(4)))
+    4
+    """
     order = {v: n for n, v in enumerate(sorted(graph.nodes(), key=repr))}
     out = []
     for a in graph:
@@ -303,7 +308,7 @@ def in_triangles(sub: nx.Graph, cochain: Mapping[frozenset, int]) -> int:
     1
     """
     mask = 0
-    for a, b, c in _triangles(sub):
+    for a, b, c in graph_triangles(sub):
         mask |= cochain[frozenset((a, b))] ^ cochain[frozenset((b, c))] ^ cochain[frozenset((a, c))]
     return mask
 
@@ -350,7 +355,7 @@ def betti(sub: nx.Graph) -> tuple[int, int]:
     >>> betti(nx.cycle_graph(5)), betti(nx.complete_graph(3))
     ((1, 1), (1, 0))
     """
-    tri = [frozenset(t) for t in _triangles(sub)]
+    tri = [frozenset(t) for t in graph_triangles(sub)]
     return nx.number_connected_components(sub), z2_beta1(set(sub), [frozenset(e) for e in sub.edges()], tri)
 
 

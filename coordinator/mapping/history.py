@@ -15,7 +15,7 @@ from typing import Any, Mapping
 import networkx as nx
 import numpy as np
 
-from coordinator.mapping.free_loops import (betti, cluster_points, crossing_cochains, embed_places, enclosed_points,
+from coordinator.mapping.free_loops import (betti, cluster_points, crossing_cochains, embed_places, enclosed_points, graph_triangles,
                                            in_triangles, obstacle_points, open_free_loops, void_points)
 from coordinator.mapping.retract import prune_dead_ends
 
@@ -198,14 +198,63 @@ class PlaceHistoryMixin:
                 ends |= {x for e in weak for x in e}
         return ends
 
+    def _layout(self) -> tuple[nx.Graph, dict]:
+        """The history graph of places and their layout (:func:`embed_places`), cached
+        until the history grows."""
+        key = self.places.size()
+        if self._layout_key != key:
+            history = self.places.graph()
+            self._layout_cache = (history, embed_places(self.places, history))
+            self._layout_key = key
+            self._triangle_cache = None
+        return self._layout_cache
+
+    def _covered_before(self, probes: Mapping[Any, tuple[float, float]]) -> set[Any]:
+        """The keys of the layout points in ``probes`` that lie inside a triangle of places
+        that all saw each other: floor the swarm has covered at some time.
+
+        >>> import math
+        >>> from coordinator.mapping.free_loops import PlacementHistory
+        >>> class M(PlaceHistoryMixin):
+        ...     def __init__(self):
+        ...         self.places, self._layout_key = PlacementHistory(), None
+        >>> m = M()
+        >>> pos = {0: (0.0, 0.0), 1: (1.0, 0.0), 2: (0.5, 0.9)}
+        >>> bear = lambda a, c: math.atan2(pos[c][1] - pos[a][1], pos[c][0] - pos[a][0])
+        >>> m.places.observe({r: 0 for r in pos}, {a: [(c, bear(a, c)) for c in pos if c != a] for a in pos})
+        >>> _, xy = m._layout()
+        >>> inside = tuple(sum(xy[(r, 0)][k] for r in pos) / 3 for k in (0, 1))
+        >>> outside = (2 * xy[(1, 0)][0] - inside[0], 2 * xy[(1, 0)][1] - inside[1])
+        >>> sorted(m._covered_before({"in": inside, "out": outside}))
+        ['in']
+        """
+        history, xy = self._layout()
+        if self._triangle_cache is None:
+            tri = [t for t in graph_triangles(history) if all(v in xy for v in t)]
+            self._triangle_cache = np.array([[xy[v] for v in t] for t in tri], dtype=float).reshape(-1, 3, 2)
+        T = self._triangle_cache
+        if not len(T) or not probes:
+            return set()
+        a, b, c = T[:, 0], T[:, 1], T[:, 2]
+
+        def cross(o: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+            return (u[:, 0] - o[:, 0]) * (p[1] - o[:, 1]) - (u[:, 1] - o[:, 1]) * (p[0] - o[:, 0])
+
+        out = set()
+        for key, p in probes.items():
+            d1, d2, d3 = cross(a, b, p), cross(b, c, p), cross(c, a, p)
+            inside = ((d1 > 0) & (d2 > 0) & (d3 > 0)) | ((d1 < 0) & (d2 < 0) & (d3 < 0))
+            if inside.any():
+                out.add(key)
+        return out
+
     def _evidence(self) -> tuple[dict, Any, list[int]] | None:
         """Layout of every place, obstacle points and their groups (None before any touch)."""
         if not self.free_loops:
             return None
         key = self.places.size()
         if self._evidence_key != key:
-            history = self.places.graph()
-            xy = embed_places(self.places, history)
+            history, xy = self._layout()
             points = obstacle_points(self.places, xy, history, offset=self.touch_depth)
             # a point in a group of fewer than three is a stray bump, not an obstacle; each
             # remaining point counts on its own (a majority vote per group failed where an

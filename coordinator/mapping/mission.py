@@ -84,7 +84,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
     last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
     ``fragile`` (0.9: links longer than this share of the longest link in the layout do
-    not count as holding a loop), ``history_every`` (ticks, 5).
+    not count as holding a loop), ``covered_back`` (1: in later cycles a frontier side
+    whose new triangle lies in floor covered in an earlier cycle, by the placement
+    history's layout, is not frontier; needs ``free_loops``), ``history_every`` (ticks, 5).
 
     Options measured and left off (figures in the README): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),
@@ -139,6 +141,10 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.places = PlacementHistory()
         self.map_drops: Counter[str] = Counter({"thinned": 0, "free_loops": 0, "dead_ends": 0})
         self._evidence_key: tuple[int, int] | None = None
+        self._layout_key: tuple[int, int] | None = None
+        self._layout_cache: tuple[Any, dict] | None = None
+        self._triangle_cache: np.ndarray | None = None
+        self.covered_back = bool(m.get("covered_back", 1))
         self._evidence_cache: tuple[dict, Any, list[int]] | None = None
         self.g_all: dict[int, float] = {}
         self.tips: set[int] = set()
@@ -188,7 +194,40 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
                         back = True
             if not back:
                 out.append(h)
-        return out
+        return self._drop_covered_before(out, bearings)
+
+    def _drop_covered_before(self, sides: list[HalfEdge], bearings: Mapping[int, Mapping[int, float]]) -> list[HalfEdge]:
+        """The sides whose new triangle (with Algorithm 4's apex) does not lie in floor the
+        swarm covered in an earlier cycle (:meth:`_covered_before`, in the placement
+        history's layout).
+
+        The back arcs of 𝒦^i catch only the sides of 𝒦^i's own robots. A robot placed
+        beside 𝒦^i has sides that face the floor the free robots left, and the next robots
+        went there (open-rect seed 1: cycle 2 put a chain of robots back into the middle of
+        the room, and the frontier of cycle 3 stood there). Not in the dissertation, whose
+        G^i has no memory; the layout uses bearings only.
+        """
+        if not self.covered_back or self.stage_set is None or not self.free_loops or not sides:
+            return sides
+        _, xy = self._layout()
+        probes: dict[tuple[int, int, int], tuple[float, float]] = {}
+        for h in sides:
+            v = h.i
+            w, tv, tw = oriented(h, v)
+            pv, pw = xy.get((v, self.place.get(v, 0))), xy.get((w, self.place.get(w, 0)))
+            c = math.pi - abs(tv) - abs(tw)
+            if pv is None or pw is None or c <= 1e-3:
+                continue
+            dist = math.dist(pv, pw) * math.sin(abs(tw)) / math.sin(c)
+            ang = math.atan2(pw[1] - pv[1], pw[0] - pv[0]) + tv
+            apex = (pv[0] + dist * math.cos(ang), pv[1] + dist * math.sin(ang))
+            # the new triangle's centre: the apex itself is often where a robot stood, a
+            # corner of the old triangles rather than inside one
+            probes[h.key] = ((pv[0] + pw[0] + apex[0]) / 3, (pv[1] + pw[1] + apex[1]) / 3)
+        behind = self._covered_before(probes)
+        if behind:
+            logger.debug("cycle %d: %d frontier sides face floor covered before: %s", self.stage, len(behind), sorted(behind))
+        return [h for h in sides if h.key not in behind]
 
     # ------------------------------------------------------------------ planning
     def _plan(self, tick: int, out: MissionOutput) -> None:

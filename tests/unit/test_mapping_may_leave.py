@@ -34,6 +34,7 @@ class _Probe(PlaceHistoryMixin):
         self._held = None
         self._evidence_key = None
         self._evidence_cache = None
+        self._layout_key = None
         # every robot is a free robot that can still be sent out, unless a test says otherwise
         self.kept: dict[int, tuple[int, str]] = {}
         self.stage_set: set[int] | None = None

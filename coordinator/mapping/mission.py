@@ -84,9 +84,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
     last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
     ``fragile`` (0.9: links longer than this share of the longest link in the layout do
-    not count as holding a loop), ``covered_back`` (1: in later cycles a frontier side
-    whose new triangle lies in floor covered in an earlier cycle, by the placement
-    history's layout, is not frontier; needs ``free_loops``), ``history_every`` (ticks, 5).
+    not count as holding a loop), ``history_every`` (ticks, 5).
 
     Options measured and left off (figures in the README): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),
@@ -99,7 +97,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     already make, :func:`~coordinator.mapping.stitching.stitch`), ``tips`` ("all": every
     GVG robot on 𝒪 ends a branch; "corners": only those at a concave corner), ``order``
     ("farthest": the free robot farthest from the frontier goes first; "nearest": the
-    nearest one that no other robot hangs on).
+    nearest one that no other robot hangs on), ``covered_back`` (0; 1: in later cycles a
+    frontier side whose new triangle lies in floor covered in an earlier cycle, by the
+    placement history's layout, is not frontier; needs ``free_loops``).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -144,7 +144,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self._layout_key: tuple[int, int] | None = None
         self._layout_cache: tuple[Any, dict] | None = None
         self._triangle_cache: np.ndarray | None = None
-        self.covered_back = bool(m.get("covered_back", 1))
+        self.covered_back = bool(m.get("covered_back", 0))
         self._evidence_cache: tuple[dict, Any, list[int]] | None = None
         self.g_all: dict[int, float] = {}
         self.tips: set[int] = set()

@@ -68,8 +68,9 @@ def _run_and_judge(name: str, seed: int) -> tuple[dict, bool, int, float]:
 @pytest.mark.slow
 @pytest.mark.timeout(900)
 def test_mapping_loop_builds_one_loop_on_the_medial_axis(registered: None) -> None:
-    """Seed 3. Seeds 1, 2 and 42 lose the loop (β1 = 0); 42, the seed this test had, fails
-    also on the code of the session that chose it, as last committed."""
+    """Seed 3. Of seeds 1–10 and 42, 8 pass since a close test drive marks a side blocked
+    only when both its ends are (4 and 10 lose the loop, 6 keeps two more round free
+    floor); before that, 1 of 1, 2, 3 and 42."""
     summary, connected, beta1, far = _run_and_judge("mapping-loop", 3)  # minutes in-process
     assert summary["done"] and summary["apgvg_cycles"] >= 2
     assert summary["robots_used"] <= summary["robot_count"]

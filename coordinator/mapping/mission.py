@@ -197,9 +197,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
                         back = True
             if not back:
                 out.append(h)
-        return self._drop_covered_before(out, bearings)
+        return self._drop_covered_before(out)
 
-    def _drop_covered_before(self, sides: list[HalfEdge], bearings: Mapping[int, Mapping[int, float]]) -> list[HalfEdge]:
+    def _drop_covered_before(self, sides: list[HalfEdge]) -> list[HalfEdge]:
         """The sides whose new triangle (with Algorithm 4's apex) does not lie in floor the
         swarm covered in an earlier cycle (:meth:`_covered_before`, in the placement
         history's layout).
@@ -415,7 +415,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
                     break
         if not self.close_test_dist or not movers:
             # a side blocked from one end whose other end found no round to drive in
-            self.marks |= {k for k, tried in self.close_tried.items() if k not in self.close_tested}
+            self.marks |= {k for k in self.close_tried if k not in self.close_tested}
             self._close(tick, out)
             return
         self.close_testing = []

@@ -44,6 +44,6 @@ def _mission(covered_back: int) -> MappingMission:
 def test_the_side_towards_the_left_robot_is_dropped_and_the_outer_side_stays():
     m = _mission(1)
     up, out = _side(0, 1), _side(1, 3)
-    assert [h.key for h in m._drop_covered_before([up, out], {})] == [out.key]
+    assert [h.key for h in m._drop_covered_before([up, out])] == [out.key]
     # switched off: both stay
-    assert len(_mission(0)._drop_covered_before([up, out], {})) == 2
+    assert len(_mission(0)._drop_covered_before([up, out])) == 2

@@ -65,13 +65,6 @@ class PlaceHistoryMixin:
         if self._would_split(t, graph):
             logger.debug("robot %d may not leave: it would split the swarm", t)
             return False
-        sturdy = self._sturdy(graph) if self.sturdy_split else None
-        if sturdy is not None and self._would_split(t, sturdy):
-            # a link near r_v flickers and breaks: with t gone too, the swarm falls apart
-            # (mapping-loop seed 3 with covered_back: a 1.05 m link went as the free robot
-            # that was the other way round left, and 21 free robots never reached the frontier)
-            logger.debug("robot %d may not leave: it would split the swarm but for long links", t)
-            return False
         self._held = None
         ev = self._evidence()
         if ev is None:
@@ -150,21 +143,6 @@ class PlaceHistoryMixin:
                 if (v & lost).bit_count() >= self.hold_points and (best is None or dist[b] < best[0]):
                     best = (dist[b], cycle)
         return set() if best is None else {r for r, _ in best[1]}
-
-    def _sturdy(self, graph: nx.Graph) -> nx.Graph | None:
-        """``graph`` without the links longer than ``fragile`` times the longest one, by the
-        placement history's layout (None without a layout)."""
-        if not self.free_loops:
-            return None
-        _, xy = self._layout()
-        pos = {r: xy.get((r, self.place.get(r, 0))) for r in graph}
-        length = {(a, b): math.dist(pos[a], pos[b]) for a, b in graph.edges() if pos[a] is not None and pos[b] is not None}
-        if not length:
-            return None
-        longest = max(length.values())
-        sturdy = nx.Graph(graph)
-        sturdy.remove_edges_from(e for e, d in length.items() if d > self.fragile * longest)
-        return sturdy
 
     def _would_split(self, t: int, graph: nx.Graph) -> bool:
         """Whether robot ``t`` leaving cuts robots that matter (:meth:`_pieces`) off the rest

@@ -99,9 +99,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     ("farthest": the free robot farthest from the frontier goes first; "nearest": the
     nearest one that no other robot hangs on), ``covered_back`` (0; 1: in later cycles a
     frontier side whose new triangle lies in floor covered in an earlier cycle, by the
-    placement history's layout, is not frontier; needs ``free_loops``), ``sturdy_split``
-    (0; 1: a free robot may not leave either when the swarm would split once the links
-    longer than ``fragile`` of the longest, in the layout, are left out).
+    placement history's layout, is not frontier; needs ``free_loops``).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -147,7 +145,6 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self._layout_cache: tuple[Any, dict] | None = None
         self._triangle_cache: np.ndarray | None = None
         self.covered_back = bool(m.get("covered_back", 0))
-        self.sturdy_split = bool(m.get("sturdy_split", 0))
         self._evidence_cache: tuple[dict, Any, list[int]] | None = None
         self.g_all: dict[int, float] = {}
         self.tips: set[int] = set()

@@ -35,7 +35,6 @@ class _Probe(PlaceHistoryMixin):
         self._evidence_key = None
         self._evidence_cache = None
         self._layout_key = None
-        self.sturdy_split = False
         # every robot is a free robot that can still be sent out, unless a test says otherwise
         self.kept: dict[int, tuple[int, str]] = {}
         self.stage_set: set[int] | None = None
@@ -166,21 +165,3 @@ def test_a_held_robot_brings_the_loop_it_holds() -> None:
     assert probe._may_leave(12, whole)
     assert probe._held_loop() == set()
 
-
-def test_a_robot_whose_only_bypass_is_a_long_link_may_not_leave() -> None:
-    # 0-1-2 in a row, and 0-3-2 round about with 0-3 the longest link; the wall is behind
-    # robot 0 (three touch points outside the loop), so no obstacle is inside it
-    xy = {0: (0.0, 0.0), 1: (1.0, 0.0), 2: (2.0, 0.0), 3: (1.8, 0.9)}
-    whole = {0: {1, 3}, 1: {0, 2}, 2: {1, 3}, 3: {0, 2}}
-    readings = {a: [(b, math.atan2(xy[b][1] - xy[a][1], xy[b][0] - xy[a][0])) for b in whole[a]] for a in xy}
-    h = PlacementHistory()
-    h.observe({k: 0 for k in xy}, readings, {0: [math.pi - 0.15, math.pi, math.pi + 0.15]})
-    probe = _Probe(h)
-    probe.sturdy_split = True
-    # the plain split test lets 1 go (0-3-2 is left), the long link 0-3 does not
-    assert not probe._may_leave(1, whole)
-    probe.sturdy_split = False
-    assert probe._may_leave(1, whole)
-    # 3 is the bypass itself: it may go either way
-    probe.sturdy_split = True
-    assert probe._may_leave(3, whole)

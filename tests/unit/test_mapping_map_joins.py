@@ -51,9 +51,9 @@ def test_pieces_in_different_components_are_left_alone():
     assert m._join_map(whole, {1, 3}, {}) == set()
 
 
-def _obs(rid: int, nbrs: dict[int, float], n: int) -> Observation:
-    return Observation(robot_id=rid, tick=0, neighbours=tuple(sorted(nbrs.items())), status="arrived",
-                       info={"task_n": float(n), "blocked": 0.0})
+def _obs(rid: int, nbrs: dict[int, float], n: int = 1, blocked: bool = False) -> Observation:
+    return Observation(robot_id=rid, tick=0, neighbours=tuple(sorted(nbrs.items())), status="stuck" if blocked else "arrived",
+                       info={"task_n": float(n), "blocked": 1.0 if blocked else 0.0})
 
 
 def _side(i: int, j: int) -> HalfEdge:
@@ -84,11 +84,6 @@ def test_a_test_driven_frontier_robot_homes_back_only_when_it_drifted():
     assert [t.robot_id for t in out.tasks] == [3]
 
 
-def _blocked(rid: int, nbrs: dict[int, float], blocked: bool) -> Observation:
-    return Observation(robot_id=rid, tick=0, neighbours=tuple(sorted(nbrs.items())), status="stuck" if blocked else "arrived",
-                       info={"task_n": 1.0, "blocked": 1.0 if blocked else 0.0})
-
-
 def test_a_side_goes_to_the_obstacles_only_when_both_ends_are_blocked():
     m = mission()
     m.deployed = {0, 1, 2, 3}
@@ -96,20 +91,20 @@ def test_a_side_goes_to_the_obstacles_only_when_both_ends_are_blocked():
     # robot 0 bumped an obstacle corner beside the side: its partner 1 gets a turn
     m.close_tried = {side.key: {0}}
     m.close_testing = [(0, side)]
-    m.obs = {0: _blocked(0, {1: 0.0, 2: 1.0}, True)}
+    m.obs = {0: _obs(0, {1: 0.0, 2: 1.0}, blocked=True)}
     m._phase_closetesting(10, type("Out", (), {"tasks": []})())
     assert side.key not in m.marks and side.key not in m.close_tested
     # robot 1 drives clear: the side stays frontier
     m.close_tried[side.key].add(1)
     m.close_testing = [(1, side)]
-    m.obs = {1: _blocked(1, {0: math.pi, 2: 2.0}, False)}
+    m.obs = {1: _obs(1, {0: math.pi, 2: 2.0})}
     m._phase_closetesting(11, type("Out", (), {"tasks": []})())
     assert side.key not in m.marks and side.key in m.close_tested
     # both ends blocked: the side is an obstacle side
     other = _side(2, 3)
     m.close_tried = {other.key: {2, 3}}
     m.close_testing = [(3, other)]
-    m.obs = {3: _blocked(3, {2: 0.0, 1: 1.0}, True)}
+    m.obs = {3: _obs(3, {2: 0.0, 1: 1.0}, blocked=True)}
     m._phase_closetesting(12, type("Out", (), {"tasks": []})())
     assert other.key in m.marks
 
@@ -120,9 +115,20 @@ def test_a_trip_whose_frontier_robot_lost_its_partner_is_dropped():
     m.deployed = {0, 1, 2}
     m.trip = {"robot": 0, "v": 1, "w": 2, "side": _side(1, 2)}
     # t and v see each other, but v no longer sees its partner w
-    m.obs = {0: _blocked(0, {1: 0.0}, False), 1: _blocked(1, {0: math.pi}, False), 2: _blocked(2, {}, False)}
+    m.obs = {0: _obs(0, {1: 0.0}), 1: _obs(1, {0: math.pi}), 2: _obs(2, {})}
     planned = []
     m._plan = lambda tick, out: planned.append(tick)  # type: ignore[method-assign]
     out = type("Out", (), {"tasks": []})()
     m._phase_settle(m.settle_ticks + 1, out)
     assert m.trip is None and out.tasks == [] and planned == [m.settle_ticks + 1]
+
+
+def test_a_side_blocked_at_one_end_whose_other_end_never_drove_is_marked_at_the_close():
+    m = mission()
+    side, open_side = _side(0, 1), _side(2, 3)
+    m.close_tried = {side.key: {0}, open_side.key: {2}}
+    m.close_tested = {open_side.key}  # robot 2 drove clear
+    closed = []
+    m._close = lambda tick, out: closed.append(tick)  # type: ignore[method-assign]
+    m._test_or_close(5, type("Out", (), {"tasks": []})(), [], {})
+    assert closed == [5] and side.key in m.marks and open_side.key not in m.marks

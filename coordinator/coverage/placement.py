@@ -24,7 +24,7 @@ from typing import Mapping, Set
 
 from swarm_agents.controllers.frame_alignment import heading_offset
 
-__all__ = ["Placement", "apex_placement", "triangulate"]
+__all__ = ["Placement", "apex_offset", "apex_placement", "triangulate"]
 
 Bearings = Mapping[int, Mapping[int, float]]
 
@@ -42,6 +42,22 @@ class Placement:
     desired_old: float = 0.0
     distance: float = 1.0
     located: dict[int, tuple[float, float]] = field(default_factory=dict)
+
+
+def apex_offset(base: float, length: float, theta_v_new: float, theta_w_new: float) -> tuple[float, float]:
+    """Apex N of the triangle (v, w, N) relative to v, with w at angle ``base`` and
+    distance ``length`` from v and the deployment angles of Algorithm 4 (law of sines).
+
+    >>> [round(c, 6) for c in apex_offset(0.0, 1.0, math.pi / 3, -math.pi / 3)]
+    [0.5, 0.866025]
+    """
+    a, b = abs(theta_v_new), abs(theta_w_new)
+    c = math.pi - a - b
+    if c <= 1e-3:
+        raise ValueError(f"deployment angles {theta_v_new:.3f}, {theta_w_new:.3f} do not meet in a triangle")
+    dist = length * math.sin(b) / math.sin(c)
+    ang = base + theta_v_new
+    return dist * math.cos(ang), dist * math.sin(ang)
 
 
 def triangulate(
@@ -97,15 +113,8 @@ def apex_placement(
     ----------
     Dissertation §3.3.2 and Algorithm 4.
     """
-    a = abs(theta_v_new)
-    b = abs(theta_w_new)
-    c = math.pi - a - b
-    if c <= 1e-3:
-        raise ValueError(f"deployment angles {theta_v_new:.3f}, {theta_w_new:.3f} do not meet in a triangle")
     th_w = bearings[v][w]
-    dist = math.sin(b) / math.sin(c)
-    ang = th_w + theta_v_new
-    nx, ny = dist * math.cos(ang), dist * math.sin(ang)
+    nx, ny = apex_offset(th_w, 1.0, theta_v_new, theta_w_new)
     wx, wy = math.cos(th_w), math.sin(th_w)
     desired = {w: math.atan2(wy - ny, wx - nx)}
     located: dict[int, tuple[float, float]] = {}
@@ -118,4 +127,4 @@ def apex_placement(
         located[n] = pos
         if math.hypot(pos[0] - nx, pos[1] - ny) <= max_ref_distance:
             desired[n] = math.atan2(pos[1] - ny, pos[0] - nx)
-    return Placement((nx, ny), desired, math.atan2(-ny, -nx), dist, located)
+    return Placement((nx, ny), desired, math.atan2(-ny, -nx), math.hypot(nx, ny), located)

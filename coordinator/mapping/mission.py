@@ -35,7 +35,7 @@ import numpy as np
 
 from coordinator.coverage.fence import Fence, HalfEdge, fence_subcomplex
 from coordinator.coverage.mission import CoverageMission
-from coordinator.coverage.placement import apex_placement
+from coordinator.coverage.placement import apex_offset, apex_placement
 from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
@@ -215,12 +215,13 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             v = h.i
             w, tv, tw = oriented(h, v)
             pv, pw = xy.get((v, self.place.get(v, 0))), xy.get((w, self.place.get(w, 0)))
-            c = math.pi - abs(tv) - abs(tw)
-            if pv is None or pw is None or c <= 1e-3:
+            if pv is None or pw is None:
                 continue
-            dist = math.dist(pv, pw) * math.sin(abs(tw)) / math.sin(c)
-            ang = math.atan2(pw[1] - pv[1], pw[0] - pv[0]) + tv
-            apex = (pv[0] + dist * math.cos(ang), pv[1] + dist * math.sin(ang))
+            try:
+                dx, dy = apex_offset(math.atan2(pw[1] - pv[1], pw[0] - pv[0]), math.dist(pv, pw), tv, tw)
+            except ValueError:
+                continue
+            apex = (pv[0] + dx, pv[1] + dy)
             # the new triangle's centre: the apex itself is often where a robot stood, a
             # corner of the old triangles rather than inside one
             probes[h.key] = ((pv[0] + pw[0] + apex[0]) / 3, (pv[1] + pw[1] + apex[1]) / 3)

@@ -68,14 +68,15 @@ def _run_and_judge(name: str, seed: int) -> tuple[dict, bool, int, float]:
 @pytest.mark.slow
 @pytest.mark.timeout(900)
 def test_mapping_loop_builds_one_loop_on_the_medial_axis(registered: None) -> None:
-    """Seed 3. Of seeds 1–10 and 42, 8 pass since a close test drive marks a side blocked
-    only when both its ends are (4 and 10 lose the loop, 6 keeps two more round free
-    floor); before that, 1 of 1, 2, 3 and 42."""
-    summary, connected, beta1, far = _run_and_judge("mapping-loop", 3)  # minutes in-process
-    assert summary["done"] and summary["apgvg_cycles"] >= 2
-    assert summary["robots_used"] <= summary["robot_count"]
-    assert connected and beta1 == summary["holes"]
-    assert far <= 1.0
+    """Seeds 3, 4, 6 and 10, every one. With the scenario's sturdier links (``scale_eps``
+    0.08) and ``covered_back``, 11 of seeds 1–10 and 42 pass; with the mission's defaults
+    8 (4 and 10 lose the loop, 6 keeps two more round free floor)."""
+    for seed in (3, 4, 6, 10):  # about half a minute each in-process
+        summary, connected, beta1, far = _run_and_judge("mapping-loop", seed)
+        assert summary["done"] and summary["apgvg_cycles"] >= 2, seed
+        assert summary["robots_used"] <= summary["robot_count"]
+        assert connected and beta1 == summary["holes"], (seed, connected, beta1)
+        assert far <= 1.0, (seed, far)
 
 
 @pytest.mark.slow

@@ -99,7 +99,8 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     ("farthest": the free robot farthest from the frontier goes first; "nearest": the
     nearest one that no other robot hangs on), ``covered_back`` (0; 1: in later cycles a
     frontier side whose new triangle lies in floor covered in an earlier cycle, by the
-    placement history's layout, is not frontier; needs ``free_loops``).
+    placement history's layout, is not frontier; needs ``free_loops``; the mapping-loop,
+    -simple and -office scenarios turn it on, with the behaviour's ``scale_eps`` at 0.08 m).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

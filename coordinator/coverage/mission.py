@@ -69,7 +69,9 @@ class CoverageMission(Mission):
     ``final_shape`` (false; true: the redundancy pass at termination reconstructs the swarm's
     shape up to scale from the bearings and keeps the enclosed region covered, see
     :mod:`.shape`; a departure for maps whose interior robots see no obstacle),
-    ``shape_margin`` (0.08 r_v of that test).
+    ``shape_margin`` (0.08 r_v of that test), ``touch_persist`` (1: a touch direction of a
+    robot at rest counts as an obstacle at once; n: once it has lasted n observations in a
+    row, see :meth:`_lasting`).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -109,6 +111,8 @@ class CoverageMission(Mission):
         self.last_seen: dict[int, int] = {}
         self.acc: dict[int, dict[int, list[float]]] = {}
         self.touch: dict[int, list[float]] = {}
+        self.touch_persist = int(m.get("touch_persist", 1))
+        self._touch_runs: dict[int, dict[float, int]] = {}  # robot -> touch direction -> observations in a row
         self.marks: set[tuple[int, int, int]] = set()
         self.redundant: set[int] = set()
         self.task_n: dict[int, int] = {}
@@ -159,6 +163,7 @@ class CoverageMission(Mission):
             if rid in self.waiting and int(o.info.get("task_n", -1)) == self.waiting[rid] and o.status in _DONE:
                 del self.waiting[rid]
                 self.touch[rid] = self._mask_dirs(int(o.info.get("touch_mask", 0)))
+                self._touch_runs.pop(rid, None)
         for rid in list(self.deployed):
             if tick - self.last_seen.get(rid, tick) > 2:
                 logger.info("robot %d is silent: treated as failed", rid)
@@ -189,11 +194,26 @@ class CoverageMission(Mission):
                 if nid not in seen:
                     del row[nid]
             if rid not in self.waiting:
-                dirs = obstacle_directions(o.touch, [b for _, b in o.neighbours])
+                dirs = self._lasting(rid, obstacle_directions(o.touch, [b for _, b in o.neighbours]))
                 known = self.touch.setdefault(rid, [])
                 for d in dirs:
                     if all(abs(math.remainder(d - k, 2 * math.pi)) > 1e-6 for k in known):
                         known.append(d)
+
+    def _lasting(self, rid: int, dirs: list[float]) -> list[float]:
+        """The touch directions of a robot at rest that have lasted ``touch_persist``
+        observations in a row (1: every one, the dissertation's rule).
+
+        A wall stays where it is; a robot driving past brushes a resting one for a few
+        ticks, often in a touch sector next to the one its bearing falls in, so the
+        §3.3.1 rule (no robot visible in that direction) takes it for an obstacle.
+        """
+        if self.touch_persist <= 1:
+            return dirs
+        old = self._touch_runs.get(rid, {})
+        runs = {round(d, 6): old.get(round(d, 6), 0) + 1 for d in dirs}
+        self._touch_runs[rid] = runs
+        return [d for d in dirs if runs[round(d, 6)] >= self.touch_persist]
 
     def _mask_dirs(self, mask: int) -> list[float]:
         centres = sector_centres(self.n_touch)

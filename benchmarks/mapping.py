@@ -23,7 +23,7 @@ descriptions in :mod:`swarm_maps.catalogue` and the scenario files; "simple-entr
 30 m × 16 m floor with ten rooms, doors and a corridor loop round two blocks.
 
 Usage: ``python benchmarks/mapping.py [--only mapping-quick|mapping-loop|mapping-simple|mapping-office|open-rect|structured]
-[--max-ticks N] [--seed S | --seeds 1,2,3] [--progress N] [--set KEY=VALUE ...]`` (``--progress``: a line on stderr every N ticks, to
+[--max-ticks N] [--seed S | --seeds 1,2,3] [--progress N] [--no-codec] [--set KEY=VALUE ...]`` (``--progress``: a line on stderr every N ticks, to
 measure ticks/s of a long run).
 """
 
@@ -91,13 +91,14 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     return {"beta0": beta0, "beta1": beta1, "max_axis_dist": far / r_v}
 
 
-def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0) -> dict:
+def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0,
+            codec: bool = True) -> dict:
     from coordinator.mapping.estimate import estimate_robots
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
 
     sc = load_scenario(name, {**overrides, "run.seed": seed})
-    run = InprocRun(sc)
+    run = InprocRun(sc, codec=codec)
     est = estimate_robots(run.map, r_v=float(sc["sensing"]["r_v"]))
     limit = int(max_ticks or sc["run"]["max_ticks"])
     t0 = time.monotonic()
@@ -133,6 +134,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--seeds", default="", help="comma-separated seeds (overrides --seed)")
     p.add_argument("--progress", type=int, default=0, help="print a progress line every N ticks (stderr)")
+    p.add_argument("--no-codec", action="store_true",
+                   help="pass messages between behaviours and mission as objects, not through the wire codec "
+                        "(about 4x faster on mapping-office; the codec round trip is lossless, so results are "
+                        "the same: tests/unit/test_inproc_codec.py)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="scenario override for every run, e.g. mission.void=1.0 (repeatable)")
     args = p.parse_args(argv)
@@ -151,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.only and args.only != (ov.get("map.name") or name):
             continue
         for seed in ([int(x) for x in args.seeds.split(",")] if args.seeds else [args.seed]):
-            r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress)
+            r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress, not args.no_codec)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
                 r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],

@@ -28,8 +28,9 @@ class PlaceHistoryMixin:
     """Placement history, departures that keep the swarm's loops, final map clean-up.
 
     Expects the attributes the mapping mission sets up (``places``, ``place``, ``kept``,
-    ``free``, ``tips``, ``g_all``, the parameters ``free_loops``, ``keep_loops``,
-    ``touch_depth``, ``fragile``, ``history_every``) and the coverage mission's bookkeeping.
+    ``free``, ``held``, ``unholdable``, ``tips``, ``g_all``, the parameters ``free_loops``,
+    ``keep_loops``, ``touch_depth``, ``fragile``, ``history_every``) and the coverage
+    mission's bookkeeping.
     """
 
     # ------------------------------------------------------------------ history
@@ -293,6 +294,8 @@ class PlaceHistoryMixin:
         for r in dropped:
             del self.kept[r]
         self.free |= dropped
+        self.unholdable |= dropped & self.held
+        self.held -= dropped
 
     def _open_free_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset()) -> None:
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`);

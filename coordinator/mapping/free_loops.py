@@ -43,7 +43,7 @@ import numpy as np
 
 from coordinator.mapping.redundant import z2_beta1
 
-__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "void_points", "crossing_cochains", "cluster_points", "graph_triangles", "in_triangles", "enclosed_points", "obstacle_rank", "betti",
+__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "void_points", "crossing_cochains", "cluster_points", "graph_triangles", "in_triangles", "enclosed_points", "obstacle_rank", "betti", "loop_parities", "heavy_loss",
            "open_free_loops"]
 
 Place = tuple[int, int]  # (robot id, place number)
@@ -349,6 +349,75 @@ def obstacle_rank(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -
     return len(found)
 
 
+def loop_parities(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -1) -> list[int]:
+    """The obstacle parities (bitsets of points gone round) of the loops of a cycle basis of ``sub``.
+
+    >>> sq = nx.cycle_graph(4)
+    >>> loop_parities(sq, {frozenset(e): (0b11 if e == (1, 2) else 0) for e in sq.edges()})
+    [3]
+    """
+    out = []
+    for cycle in nx.cycle_basis(sub):
+        v = 0
+        for a, b in zip(cycle, cycle[1:] + cycle[:1]):
+            v ^= cochain[frozenset((a, b))]
+        out.append(v & mask)
+    return out
+
+
+def heavy_loss(before: Iterable[int], after: Iterable[int], min_lost: int = 2, max_dim: int = 14) -> bool:
+    """Whether going from loops with parities ``before`` to a subset of them, ``after``,
+    loses a way of going round obstacle points that no small error explains.
+
+    The parities span spaces V' ⊆ V. Each class of V/V' other than V' itself is a set of
+    loops that is lost; it counts when every loop in it goes round at least ``min_lost``
+    points. Two loops round two obstacles merging into one loop round both lose the class
+    of either obstacle alone (both its members are heavy), which the union of the points
+    gone round does not see; a loop through the point cloud of one obstacle, which a layout
+    error can draw, only splits off a light class. Above ``max_dim`` dimensions only the
+    union is compared.
+
+    >>> L, R = 0b0111, 0b111000
+    >>> heavy_loss([L, R], [L ^ R]), heavy_loss([L, L ^ 0b1], [L]), heavy_loss([L], [])
+    (True, False, True)
+    >>> heavy_loss([0b1], [])
+    False
+    """
+    before, after = [v for v in before if v], [v for v in after if v]
+    sub: dict[int, int] = {}
+    for v in after:
+        _insert(v, sub)
+    quotient: dict[int, int] = {}
+    for v in before:
+        w = v
+        for top in sorted(sub, reverse=True):
+            if w >> top & 1:
+                w ^= sub[top]
+        if w:
+            _insert(w, quotient)
+    if not quotient:
+        return False
+    if len(quotient) + len(sub) > max_dim:
+        union_before = union_after = 0
+        for v in before:
+            union_before |= v
+        for v in after:
+            union_after |= v
+        return (union_before & ~union_after).bit_count() >= min_lost
+    q, b = list(quotient.values()), list(sub.values())
+    span_b = [0]
+    for v in b:
+        span_b += [x ^ v for x in span_b]
+    for mask in range(1, 1 << len(q)):
+        c = 0
+        for i, v in enumerate(q):
+            if mask >> i & 1:
+                c ^= v
+        if min((c ^ x).bit_count() for x in span_b) >= min_lost:
+            return True
+    return False
+
+
 def betti(sub: nx.Graph) -> tuple[int, int]:
     """β0, β1 (Z2) of the clique complex of ``sub`` up to its 2-simplices.
 
@@ -366,6 +435,7 @@ def open_free_loops(
     g: Mapping[Hashable, float] | None = None,
     protected: Collection[Hashable] = (),
     min_lost: int = 2,
+    merge_rule: bool = False,
 ) -> set[Hashable]:
     """Drop map vertices on loops that go round no obstacle point.
 
@@ -388,6 +458,9 @@ def open_free_loops(
         Robots never removed.
     min_lost : int
         Fewest enclosed points whose loss keeps a loop.
+    merge_rule : bool
+        Also keep a vertex whose removal merges loops round different obstacles into one
+        (:func:`heavy_loss`); without it only points no loop goes round any more count.
 
     Returns
     -------
@@ -420,7 +493,10 @@ def open_free_loops(
             if b0 != beta0 or b1 >= beta1:
                 continue
             left = enclosed_points(trial, cochain, mask)
-            if (support & ~left).bit_count() >= min_lost:
+            if merge_rule:
+                if heavy_loss(loop_parities(graph.subgraph(current), cochain, mask), loop_parities(trial, cochain, mask), min_lost):
+                    continue
+            elif (support & ~left).bit_count() >= min_lost:
                 continue
             current, beta1, support, changed = current - {v}, b1, left, True
             break

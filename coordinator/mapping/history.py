@@ -15,7 +15,8 @@ from typing import Any, Mapping
 import networkx as nx
 import numpy as np
 
-from coordinator.mapping.free_loops import (betti, cluster_points, crossing_cochains, embed_places, enclosed_points, graph_triangles,
+from coordinator.mapping.covered_loops import CoveredFloor
+from coordinator.mapping.free_loops import (betti, heavy_loss, loop_parities, cluster_points, crossing_cochains, embed_places, enclosed_points, graph_triangles,
                                            in_triangles, obstacle_points, open_free_loops, void_points)
 from coordinator.mapping.retract import prune_dead_ends
 
@@ -67,6 +68,15 @@ class PlaceHistoryMixin:
             logger.debug("robot %d may not leave: it would split the swarm", t)
             return False
         self._held = None
+        if self.loop_evidence != "layout":
+            sub, floor = self._on_floor(graph)
+            where = (t, self.place.get(t, 0))
+            rest = sub.subgraph(set(sub) - {where})
+            if floor.loop_rank(rest) < floor.loop_rank(sub):
+                logger.debug("robot %d may not leave: a loop round floor the swarm never covered would open", t)
+                return False
+            if self.loop_evidence == "history":
+                return True
         ev = self._evidence()
         if ev is None:
             return betti(graph.subgraph(set(graph) - {t}))[1] >= betti(graph)[1]
@@ -103,11 +113,28 @@ class PlaceHistoryMixin:
             lost_points = ((before & ~enclosed_points(rest_sub, cochain, mask))
                            | (enclosed_points(sturdy, cochain, mask) & lost_points & ~mapped))
         lost = lost_points.bit_count()
+        if lost < self.hold_points and self.merge_rule and heavy_loss(
+                loop_parities(sub, cochain, mask), loop_parities(rest_sub, cochain, mask), self.hold_points):
+            # t stands between two obstacles: without it their loops merge into one
+            logger.debug("robot %d may not leave: two loops round different obstacles would merge", t)
+            self._held = None
+            return False
         if lost >= self.hold_points:
             logger.debug("robot %d may not leave: %d of %d enclosed obstacle points would be lost",
                          t, lost, before.bit_count())
             self._held = (t, lost_points, where, sub, cochain)
         return lost < self.hold_points
+
+    def _on_floor(self, graph: nx.Graph) -> tuple[nx.Graph, CoveredFloor]:
+        """``graph`` (robots) relabelled to the robots' current places, and the covered
+        floor of the history (:class:`~coordinator.mapping.covered_loops.CoveredFloor`),
+        cached until the history grows."""
+        key = self.places.size()
+        if self._floor_key != key:
+            self._floor_cache = CoveredFloor(self.places.graph())
+            self._floor_key = key
+        where = {r: (r, self.place.get(r, 0)) for r in graph}
+        return nx.relabel_nodes(graph, where, copy=True), self._floor_cache
 
     def _held_loop(self) -> set[int]:
         """The robots of the shortest loop through the robot :meth:`_may_leave` last held
@@ -300,6 +327,10 @@ class PlaceHistoryMixin:
     def _open_free_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset()) -> None:
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`);
         the ``frontier`` robots count as part of the map and stay."""
+        if self.loop_evidence != "layout":
+            self._open_covered_loops(whole, frontier)
+            if self.loop_evidence == "history":
+                return
         ev = self._evidence()
         if ev is None:
             logger.info("map: no touch recorded, loops left as they are")
@@ -311,7 +342,33 @@ class PlaceHistoryMixin:
         sub.add_edges_from((where[a], where[b]) for a in where for b in whole.get(a, ()) if b in where)
         cochain = crossing_cochains(sub.edges(), xy, points)
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
-        left = open_free_loops(sub, set(where.values()), cochain, g, protected={where[r] for r in frontier if r in where})
+        left = open_free_loops(sub, set(where.values()), cochain, g, protected={where[r] for r in frontier if r in where},
+                               merge_rule=self.merge_rule)
         logger.info("map: %d obstacle points in %d groups from %d places", len(points), len(clusters), len(xy))
         self._drop_from_map({r for r, p in where.items() if p not in left and r in self.kept},
                             "map: robots on loops round free space dropped", "free_loops")
+
+    def _open_covered_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset()) -> None:
+        """Drop map robots, lowest ``g`` first, while each drop keeps the map's β0, lowers
+        its β1 and keeps the rank of its loops in the covered floor's H1
+        (:mod:`coordinator.mapping.covered_loops`); the ``frontier`` robots stay."""
+        members = set(self.kept) | set(frontier)
+        sub, floor = self._on_floor(self._graph(whole).subgraph(members))
+        where = {(r, self.place.get(r, 0)): r for r in members}
+        current = set(sub)
+        beta0, beta1 = betti(sub)
+        rank = floor.loop_rank(sub)
+        frozen = {p for p, r in where.items() if r in frontier}
+        changed = True
+        while changed and beta1 > rank:
+            changed = False
+            for p in sorted(current - frozen, key=lambda q: (self.g_all.get(where[q], 0.0), q)):
+                trial = sub.subgraph(current - {p})
+                b0, b1 = betti(trial)
+                if b0 != beta0 or b1 >= beta1 or floor.loop_rank(trial) < rank:
+                    continue
+                current, beta1, changed = current - {p}, b1, True
+                break
+        logger.info("map: %d loops of the map, %d round floor the swarm never covered", betti(sub)[1], rank)
+        self._drop_from_map({where[p] for p in set(sub) - current if where[p] in self.kept},
+                            "map: robots on loops round covered floor dropped", "free_loops")

@@ -146,6 +146,10 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.covered_points = bool(m.get("covered_points", 0))
         self.trim_frontier = bool(m.get("trim_frontier", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
+        self.merge_rule = bool(m.get("merge_rule", 0))
+        self.loop_evidence = _one_of(m, "loop_evidence", ("layout", "history", "both"))
+        self._floor_key: tuple[int, int] | None = None
+        self._floor_cache: Any = None
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
         self.places = PlacementHistory()
         self.map_drops: Counter[str] = Counter({"thinned": 0, "free_loops": 0, "dead_ends": 0})

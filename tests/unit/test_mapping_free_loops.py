@@ -20,7 +20,9 @@ from coordinator.mapping.free_loops import (
     cluster_points,
     crossing_cochains,
     embed_places,
+    heavy_loss,
     in_triangles,
+    loop_parities,
     obstacle_points,
     obstacle_rank,
     open_free_loops,
@@ -154,6 +156,53 @@ def test_nothing_is_removed_without_touch_points_inside_loops_when_every_loop_ho
     # one point alone is not enough evidence: the loop opens
     c1 = crossing_cochains(g.edges(), xy, np.array([[0.5, 0.5]]))
     assert len(open_free_loops(g, set(g), c1)) == 3
+
+
+def _two_obstacles():
+    """A 2 x 1 ladder of map robots: two unit squares side by side sharing the rung 1-4,
+    each round three points of its own obstacle (hand-built)."""
+    xy = {0: (0, 0), 1: (1, 0), 2: (2, 0), 3: (2, 1), 4: (1, 1), 5: (0, 1), 6: (1, 0.5)}
+    g = nx.Graph([(0, 1), (1, 2), (2, 3), (3, 4), (4, 5), (5, 0), (1, 6), (6, 4)])
+    pts = np.array([[0.4, 0.5], [0.5, 0.5], [0.6, 0.5], [1.4, 0.5], [1.5, 0.5], [1.6, 0.5]])
+    return xy, g, crossing_cochains(g.edges(), xy, pts)
+
+
+def test_merging_two_obstacle_loops_is_a_heavy_loss() -> None:
+    xy, g, c = _two_obstacles()
+    before = loop_parities(g, c)
+    after = loop_parities(g.subgraph(set(g) - {6}), c)
+    assert sorted(before) in ([0b000111, 0b111000], [0b000111, 0b111111], [0b111000, 0b111111])
+    assert after == [0b111111]
+    assert heavy_loss(before, after)
+    # splitting one obstacle's points by a loop through them is light
+    assert not heavy_loss([0b000111, 0b000110], [0b000111])
+    # without the merge rule the rung's robot goes (every point is still gone round);
+    # with it the two loops stay apart
+    assert 6 not in open_free_loops(g, set(g), c)
+    assert open_free_loops(g, set(g), c, merge_rule=True) == set(g)
+
+
+def test_heavy_loss_against_brute_force() -> None:
+    """Every lost class checked by listing the spans outright."""
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        bits = int(rng.integers(2, 8))
+        before = [int(rng.integers(0, 1 << bits)) for _ in range(int(rng.integers(1, 5)))]
+        after = [v for v in before if rng.random() < 0.5]
+        after = [a ^ b for a, b in zip(after, after[1:])] or after
+
+        def span(vs: list[int]) -> set[int]:
+            out = {0}
+            for v in vs:
+                out |= {x ^ v for x in out}
+            return out
+
+        big, small = span(before), span(after)
+        if not small <= big:
+            continue
+        cosets = {frozenset(x ^ y for y in small) for x in big - small}
+        expect = any(min(bin(x).count("1") for x in cos) >= 2 for cos in cosets)
+        assert heavy_loss(before, after) == expect, (before, after)
 
 
 def test_points_inside_a_triangle_do_not_count_as_obstacles() -> None:

@@ -1,0 +1,97 @@
+"""The covered-floor rank of :mod:`coordinator.mapping.covered_loops` against gudhi and hand cases.
+
+Independent check: for a connected complex 𝒞 and a connected sub-complex S, the exact
+sequence of the pair gives rank(H1(S) → H1(𝒞)) = β1(𝒞) − β1(𝒞 ∪ cone S), and gudhi
+computes both Betti numbers.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from coordinator.mapping.covered_loops import CoveredFloor
+
+gudhi = pytest.importorskip("gudhi")
+
+
+def gudhi_beta1(graph: nx.Graph, cone: set | None = None) -> int:
+    """β1 (Z2) of the clique complex of ``graph`` (up to 2-simplices), with a cone on ``cone``."""
+    label = {v: i for i, v in enumerate(graph.nodes())}
+    st = gudhi.SimplexTree()
+    for v in graph:
+        st.insert([label[v]])
+    for a, b in graph.edges():
+        st.insert([label[a], label[b]])
+    for t in nx.enumerate_all_cliques(graph):
+        if len(t) == 3:
+            st.insert([label[v] for v in t])
+        elif len(t) > 3:
+            break
+    if cone:
+        apex = len(label)
+        sub = graph.subgraph(cone)
+        for v in sub:
+            st.insert([label[v], apex])
+        for a, b in sub.edges():
+            st.insert([label[a], label[b], apex])
+    st.compute_persistence(homology_coeff_field=2, persistence_dim_max=True)
+    b = list(st.betti_numbers()) + [0, 0]
+    return int(b[1])
+
+
+def rips_with_obstacles(rng: np.random.Generator, n: int, r: float) -> tuple[nx.Graph, np.ndarray]:
+    """Rips graph of points in 6 m x 4 m minus two squares; links through a square are cut."""
+    squares = [(1.0, 1.2, 2.4, 2.8), (3.6, 1.2, 5.0, 2.8)]
+    pts = rng.uniform([0, 0], [6, 4], size=(3 * n, 2))
+    out = np.ones(len(pts), bool)
+    for x0, y0, x1, y1 in squares:
+        out &= ~((pts[:, 0] > x0) & (pts[:, 0] < x1) & (pts[:, 1] > y0) & (pts[:, 1] < y1))
+    pts = pts[out][:n]
+
+    def blocked(p: np.ndarray, q: np.ndarray) -> bool:
+        for s in np.linspace(0, 1, 25):
+            x, y = p + s * (q - p)
+            if any(x0 < x < x1 and y0 < y < y1 for x0, y0, x1, y1 in squares):
+                return True
+        return False
+
+    g = nx.Graph()
+    g.add_nodes_from(range(len(pts)))
+    for i, j in itertools.combinations(range(len(pts)), 2):
+        if np.hypot(*(pts[i] - pts[j])) < r and not blocked(pts[i], pts[j]):
+            g.add_edge(i, j)
+    return g, pts
+
+
+def test_hand_cases() -> None:
+    # a figure eight: two rings of four round two holes, sharing vertex 0
+    eight = nx.Graph([(0, 1), (1, 2), (2, 3), (3, 0), (0, 4), (4, 5), (5, 6), (6, 0)])
+    floor = CoveredFloor(eight)
+    assert floor.loop_rank(eight) == 2
+    assert floor.loop_rank(nx.Graph([(1, 2), (2, 3)])) == 0
+    # the same ring filled in the history (a hub that saw everyone): nothing is essential
+    hub = eight.copy()
+    hub.add_edges_from((9, v) for v in range(7))
+    assert CoveredFloor(hub).loop_rank(eight) == 0
+    # a loop over a link the history never saw cannot bound
+    assert CoveredFloor(nx.path_graph(3)).loop_rank(nx.cycle_graph(3)) == 1
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_rank_matches_gudhi(seed: int) -> None:
+    rng = np.random.default_rng(500 + seed)
+    g, _ = rips_with_obstacles(rng, int(rng.integers(90, 160)), float(rng.uniform(0.55, 0.8)))
+    g = g.subgraph(max(nx.connected_components(g), key=len)).copy()
+    floor = CoveredFloor(g)
+    assert floor.loop_rank(g) == gudhi_beta1(g)
+    for _ in range(4):
+        keep = {v for v in g if rng.random() < rng.uniform(0.3, 0.9)}
+        sub = g.subgraph(keep)
+        if not keep:
+            continue
+        piece = g.subgraph(max(nx.connected_components(sub), key=len)).copy()
+        assert floor.loop_rank(piece) == gudhi_beta1(g) - gudhi_beta1(g, set(piece)), seed

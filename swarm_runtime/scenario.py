@@ -45,7 +45,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
         "truth_every": 10,
     },
     "map": {"name": "", "file": "", "params": {}},
-    "robots": {"count": 20, "radius": 0.05, "max_speed": 0.3, "initial": "depot"},  # or cluster, scatter
+    "robots": {"count": 20, "radius": 0.05, "max_speed": 0.3, "initial": "depot", "rest_mass": 1.0},  # or cluster, scatter
     "sensing": {
         "r_v": 1.0,
         "sigma": math.pi / 72,
@@ -78,6 +78,7 @@ _TYPES: dict[str, dict[str, tuple[type | tuple[type, ...], Any]]] = {
         "radius": ((int, float), (1e-3, 10.0)),
         "max_speed": ((int, float), (1e-4, 100.0)),
         "initial": (str, ("depot", "cluster", "scatter")),
+        "rest_mass": ((int, float), (1.0, 1e6)),
     },
     "sensing": {
         "r_v": ((int, float), (1e-3, 1e3)),

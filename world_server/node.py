@@ -426,7 +426,7 @@ def build_world(scenario: dict[str, Any]) -> tuple[Any, Any]:
     world = World(wmap, robot_ids=list(range(r["count"])), robot_radius=r["radius"],
                   max_speed=r["max_speed"], dt=scenario["run"]["dt"], sensing=params,
                   seed=scenario["run"]["seed"], initial=r["initial"],
-                  landmark_delta=s["landmark_delta"] or None)
+                  landmark_delta=s["landmark_delta"] or None, rest_mass=r["rest_mass"])
     return world, wmap
 
 

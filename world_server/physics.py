@@ -16,6 +16,10 @@ takes effect one substep (dt / substeps) after it is given.
   them, so a robot hitting a wall overlaps it by at most one substep of motion before it is
   pushed back. As a last guard, a robot whose motion in a tick crosses a wall is put back
   where it was.
+- **Brakes.** A robot with no motion command (exactly zero) weighs ``rest_mass`` times a
+  driving one: a real robot at rest holds its wheels, so one driving past slides round it
+  instead of shoving it along (mapping-quick seed 4: a resting map robot was carried 0.26 m
+  by one passing robot and the map split). ``rest_mass = 1`` (the default) is no brake.
 - **Depot.** :meth:`park` removes the body from the space (not sensed, not colliding);
   :meth:`place` puts it back at a position (DESIGN §6).
 - **Failure.** :meth:`fail` turns the body kinematic with zero velocity: it stays an obstacle
@@ -96,12 +100,16 @@ class Physics:
         dt: float = 0.1,
         substeps: int | None = None,
         touch_tolerance: float | None = None,
+        rest_mass: float = 1.0,
     ) -> None:
         if not (robot_radius > 0 and max_speed >= 0 and dt > 0):
             raise ValueError(
                 f"physics: need robot_radius > 0, max_speed >= 0, dt > 0 (got {robot_radius}, {max_speed}, {dt})"
             )
         self.world_map = world_map
+        if not (math.isfinite(rest_mass) and rest_mass >= 1.0):
+            raise ValueError(f"physics: need rest_mass >= 1 (got {rest_mass})")
+        self.rest_mass = float(rest_mass)
         self.radius = float(robot_radius)
         self.max_speed = float(max_speed)
         self.dt = float(dt)
@@ -128,6 +136,7 @@ class Physics:
         self._in_space = np.zeros(0, dtype=bool)
         self._failed = np.zeros(0, dtype=bool)
         self._heading = np.zeros(0)
+        self._mass = np.zeros(0)
         self._cos = self._sin = np.zeros(0)
         self._ids = np.zeros(0, dtype=np.int64)
         self._buf = pb.Buffer()
@@ -157,6 +166,7 @@ class Physics:
         self._in_space = np.append(self._in_space, False)
         self._failed = np.append(self._failed, False)
         self._heading = np.append(self._heading, float(heading))
+        self._mass = np.append(self._mass, 1.0)
         if deployed:
             self._enter(self._robots[-1])
 
@@ -280,6 +290,16 @@ class Physics:
         self._xy[self._order_dst] = pos[self._order_ok]
         self._stale = False
 
+    def _brake(self) -> None:
+        """Masses for this tick: ``rest_mass`` for robots with a zero command, 1 for the rest
+        (forces are m v_cmd / h, zero for a robot at rest whatever its mass)."""
+        want = np.where((self._cmd == 0.0).all(axis=1), self.rest_mass, 1.0)
+        for k in np.flatnonzero(want != self._mass):
+            body = self._robots[k].body
+            if body.body_type == pymunk.Body.DYNAMIC:
+                body.mass = float(want[k])
+            self._mass[k] = want[k]
+
     def _write_forces(self, h: float) -> None:
         """Forces m v_cmd / h in native body order (mass 1; ignored by kinematic bodies).
 
@@ -300,6 +320,8 @@ class Physics:
         before = self._xy.copy()
         lb_before = self.walls.clearance_lb(before) if self._lb_xy is None else self._lb_xy
         h = self.dt / self.substeps
+        if self.rest_mass != 1.0:
+            self._brake()
         self._write_forces(h)
         for _ in range(self.substeps):
             pb.set_space_bodies(self.space, _FIELDS_SET, self._vbuf)

@@ -95,6 +95,7 @@ class World:
         landmark_delta: float | None = None,
         landmarks: Landmarks | None = None,
         landmark_kinds: tuple[str, ...] = ("free", "corner"),
+        rest_mass: float = 1.0,
     ) -> None:
         ids = [int(r) for r in robot_ids]
         if len(set(ids)) != len(ids) or any(not 0 <= r < MAX_ROBOTS for r in ids):
@@ -112,7 +113,7 @@ class World:
         self.tick = 0
         self.source_xy = np.asarray(world_map.spots[source], dtype=float)
         self.base_xy = tuple(map(float, base_spot(world_map, source)))
-        self.physics = Physics(world_map, robot_radius, max_speed, dt)
+        self.physics = Physics(world_map, robot_radius, max_speed, dt, rest_mass=rest_mass)
         if landmarks is None and landmark_delta is not None:
             landmarks = generate_landmarks(world_map, landmark_delta, self._rng(_STREAM_LANDMARKS), kinds=landmark_kinds)
         self.landmarks = landmarks

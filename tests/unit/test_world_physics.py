@@ -178,3 +178,27 @@ def test_a_body_that_does_not_move_is_never_put_back(caplog: pytest.LogCaptureFi
         run(ph, 3)
     assert not [r for r in caplog.records if "crossed a wall" in r.getMessage()]
     assert xy_of(ph, 0).tolist() == [1.0, 0.0]
+
+
+def _shove(rest_mass: float, offset: float) -> tuple[float, float]:
+    """Robot 1 drives 3 s at 0.2 m/s past (or into) robot 0 at rest; how far each one got."""
+    ph = Physics(ROOM, robot_radius=0.05, max_speed=0.3, dt=0.1, rest_mass=rest_mass)
+    ph.add_robot(0, (1.0, 2.5), heading=0.0)
+    ph.add_robot(1, (0.6, 2.5 + offset), heading=0.0)
+    ph.set_velocity_local(1, 0.2, 0.0)
+    run(ph, 30)
+    return float(np.hypot(*(xy_of(ph, 0) - (1.0, 2.5)))), float(xy_of(ph, 1)[0] - 0.6)
+
+
+def test_brakes_keep_a_robot_at_rest_in_place() -> None:
+    free_head_on, _ = _shove(1.0, 0.0)
+    braked_head_on, _ = _shove(50.0, 0.0)
+    assert free_head_on > 0.1  # without brakes the driver carries the resting robot along
+    assert braked_head_on < free_head_on / 20
+    # a driver off the centre line slides round a braked robot and goes on
+    free_side, _ = _shove(1.0, 0.04)
+    braked_side, driven = _shove(50.0, 0.04)
+    assert braked_side < free_side / 5 and braked_side < 0.02
+    assert driven > 0.4
+    with pytest.raises(ValueError, match="rest_mass"):
+        Physics(ROOM, rest_mass=0.5)

@@ -36,7 +36,7 @@ from __future__ import annotations
 import cmath
 import itertools
 import math
-from collections.abc import Collection, Hashable, Iterable, Mapping
+from collections.abc import Callable, Collection, Hashable, Iterable, Mapping
 
 import networkx as nx
 import numpy as np
@@ -436,6 +436,7 @@ def open_free_loops(
     protected: Collection[Hashable] = (),
     min_lost: int = 2,
     merge_rule: bool = False,
+    allow: Callable[[nx.Graph], bool] | None = None,
 ) -> set[Hashable]:
     """Drop map vertices on loops that go round no obstacle point.
 
@@ -461,6 +462,8 @@ def open_free_loops(
     merge_rule : bool
         Also keep a vertex whose removal merges loops round different obstacles into one
         (:func:`heavy_loss`); without it only points no loop goes round any more count.
+    allow : callable, optional
+        A further test of each removal, given the map's graph after it.
 
     Returns
     -------
@@ -497,6 +500,8 @@ def open_free_loops(
                 if heavy_loss(loop_parities(graph.subgraph(current), cochain, mask), loop_parities(trial, cochain, mask), min_lost):
                     continue
             elif (support & ~left).bit_count() >= min_lost:
+                continue
+            if allow is not None and not allow(trial):
                 continue
             current, beta1, support, changed = current - {v}, b1, left, True
             break

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 import networkx as nx
 import numpy as np
 
-from coordinator.mapping.covered_loops import CoveredFloor
+from coordinator.mapping.covered_loops import CoveredFloor, pocket_loops
 from coordinator.mapping.free_loops import (betti, heavy_loss, loop_parities, cluster_points, crossing_cochains, embed_places, enclosed_points, graph_triangles,
                                            in_triangles, obstacle_points, open_free_loops, void_points)
 from coordinator.mapping.retract import prune_dead_ends
@@ -129,12 +129,19 @@ class PlaceHistoryMixin:
         """``graph`` (robots) relabelled to the robots' current places, and the covered
         floor of the history (:class:`~coordinator.mapping.covered_loops.CoveredFloor`),
         cached until the history grows."""
+        where = {r: (r, self.place.get(r, 0)) for r in graph}
+        return nx.relabel_nodes(graph, where, copy=True), self._floor()
+
+    def _floor(self) -> CoveredFloor:
+        """The history's covered floor, its pockets of up to ``pocket_links`` links filled,
+        cached until the history grows."""
         key = self.places.size()
         if self._floor_key != key:
-            self._floor_cache = CoveredFloor(self.places.graph())
+            history = self.places.graph()
+            fills = pocket_loops(history, self.places.bearing, self.places.touch, self.pocket_links)
+            self._floor_cache = CoveredFloor(history, fills)
             self._floor_key = key
-        where = {r: (r, self.place.get(r, 0)) for r in graph}
-        return nx.relabel_nodes(graph, where, copy=True), self._floor_cache
+        return self._floor_cache
 
     def _held_loop(self) -> set[int]:
         """The robots of the shortest loop through the robot :meth:`_may_leave` last held
@@ -327,10 +334,9 @@ class PlaceHistoryMixin:
     def _open_free_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset()) -> None:
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`);
         the ``frontier`` robots count as part of the map and stay."""
-        if self.loop_evidence != "layout":
+        if self.loop_evidence == "history":
             self._open_covered_loops(whole, frontier)
-            if self.loop_evidence == "history":
-                return
+            return
         ev = self._evidence()
         if ev is None:
             logger.info("map: no touch recorded, loops left as they are")
@@ -342,8 +348,14 @@ class PlaceHistoryMixin:
         sub.add_edges_from((where[a], where[b]) for a in where for b in whole.get(a, ()) if b in where)
         cochain = crossing_cochains(sub.edges(), xy, points)
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
+        allow = None
+        if self.loop_evidence == "both":
+            # and the covered floor agrees: the loop a removal opens went round floor the swarm covered
+            floor = self._floor()
+            rank = floor.loop_rank(sub)
+            allow = lambda trial: floor.loop_rank(trial) >= rank  # noqa: E731
         left = open_free_loops(sub, set(where.values()), cochain, g, protected={where[r] for r in frontier if r in where},
-                               merge_rule=self.merge_rule)
+                               merge_rule=self.merge_rule, allow=allow)
         logger.info("map: %d obstacle points in %d groups from %d places", len(points), len(clusters), len(xy))
         self._drop_from_map({r for r, p in where.items() if p not in left and r in self.kept},
                             "map: robots on loops round free space dropped", "free_loops")

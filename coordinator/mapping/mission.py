@@ -147,6 +147,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.trim_frontier = bool(m.get("trim_frontier", 1))
         self.history_every = max(1, int(m.get("history_every", 5)))
         self.merge_rule = bool(m.get("merge_rule", 0))
+        self.pocket_links = int(m.get("pocket_links", 0))
         self.loop_evidence = _one_of(m, "loop_evidence", ("layout", "history", "both"))
         self._floor_key: tuple[int, int] | None = None
         self._floor_cache: Any = None

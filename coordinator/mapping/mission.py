@@ -84,7 +84,16 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
     last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
     ``fragile`` (0.9: links longer than this share of the longest link in the layout do
-    not count as holding a loop), ``history_every`` (ticks, 5).
+    not count as holding a loop), ``history_every`` (ticks, 5), ``merge_rule`` (0; 1: a
+    map robot does not go, nor a free robot leave, when that merges loops round different
+    obstacles into one, :func:`~coordinator.mapping.free_loops.heavy_loss`; the union of
+    the points gone round, the test without it, does not change when two loops merge),
+    ``loop_evidence`` ("layout": the touch points of the layout decide which loops go round
+    an obstacle; "history": the history's clique complex does, :mod:`coordinator.mapping.covered_loops`;
+    "both": a loop opens only when both say it goes round floor, and a free robot stays
+    when either says it holds one), ``pocket_links`` (0: with the history's evidence,
+    untouched loops of the history of up to this many links are pockets of floor; keep it
+    below the smallest obstacle's perimeter over r_v).
 
     Options measured and left off (figures in the README): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),

@@ -95,3 +95,51 @@ def test_rank_matches_gudhi(seed: int) -> None:
             continue
         piece = g.subgraph(max(nx.connected_components(sub), key=len)).copy()
         assert floor.loop_rank(piece) == gudhi_beta1(g) - gudhi_beta1(g, set(piece)), seed
+
+
+def test_pockets_are_filled_and_obstacles_are_not() -> None:
+    """A triangular lattice (0.8 m) round a 1.6 m square obstacle with one robot missing far
+    from it: two holes in the history's complex (checked with gudhi), a six-link pocket and
+    the obstacle, whose neighbours touched it. Filling pockets of up to six links leaves
+    the obstacle alone."""
+    import math
+
+    from coordinator.mapping.covered_loops import pocket_loops
+
+    ox0, oy0, ox1, oy1 = 2.2, 1.2, 3.8, 2.8
+    pts = {}
+    for j in range(7):
+        for i in range(9):
+            x, y = 0.4 + 0.8 * i + (0.4 if j % 2 else 0.0), 0.3 + 0.8 * math.sqrt(0.75) * j
+            if ox0 - 0.15 < x < ox1 + 0.15 and oy0 - 0.15 < y < oy1 + 0.15:
+                continue
+            pts[len(pts)] = (x, y)
+    hole = min(pts, key=lambda k: math.dist(pts[k], (5.6, 3.2)))
+    del pts[hole]
+
+    def blocked(p, q) -> bool:
+        return any(ox0 < p[0] + s * (q[0] - p[0]) < ox1 and oy0 < p[1] + s * (q[1] - p[1]) < oy1
+                   for s in np.linspace(0, 1, 30))
+
+    g = nx.Graph()
+    g.add_edges_from((a, b) for a, b in itertools.combinations(pts, 2)
+                     if math.dist(pts[a], pts[b]) < 0.85 and not blocked(pts[a], pts[b]))
+
+    def bearing(p, q) -> float:
+        return math.atan2(pts[q][1] - pts[p][1], pts[q][0] - pts[p][0])
+
+    touch = {}
+    for k, (x, y) in pts.items():
+        cx, cy = min(max(x, ox0), ox1), min(max(y, oy0), oy1)
+        if math.dist((x, y), (cx, cy)) < 0.45:
+            touch[k] = [math.atan2(cy - y, cx - x)]
+    assert gudhi_beta1(g) == 2
+    assert CoveredFloor(g).loop_rank(g) == 2
+    pockets = pocket_loops(g, bearing, touch, 6)
+    assert pockets and all(len(p) <= 6 for p in pockets)
+    assert CoveredFloor(g, pockets).loop_rank(g) == 1
+    # the one left is the obstacle's, even without the touches and with long loops allowed:
+    # along a straight side the places facing the obstacle open by about π, so no corner
+    # of the lattice looks into it
+    assert CoveredFloor(g, pocket_loops(g, bearing, {}, 6)).loop_rank(g) == 1
+    assert CoveredFloor(g, pocket_loops(g, bearing, {}, 20)).loop_rank(g) == 1

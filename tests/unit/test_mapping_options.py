@@ -39,3 +39,5 @@ def test_tips_at_corners_only_drop_wall_robots_away_from_a_corner() -> None:
 def test_a_bad_choice_names_the_field_and_the_choices() -> None:
     with pytest.raises(ValueError, match=r"mission\.stitch: 'least' is not one of tree, minimal"):
         MappingMission({"mission": {"stitch": "least"}, "sensing": {"r_v": 1.0}}, [1, 2], None)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"mission\.loop_evidence: 'touch' is not one of layout, history, both"):
+        MappingMission({"mission": {"loop_evidence": "touch"}, "sensing": {"r_v": 1.0}}, [1, 2], None)  # type: ignore[arg-type]

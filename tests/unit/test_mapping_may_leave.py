@@ -31,6 +31,9 @@ class _Probe(PlaceHistoryMixin):
         self.covered_points = True
         self.map_loops = True
         self.weakest_link = True
+        self.merge_rule = False
+        self.loop_evidence = "layout"
+        self.pocket_links = 0
         self._held = None
         self._evidence_key = None
         self._evidence_cache = None

@@ -94,6 +94,11 @@ class PlaceHistoryMixin:
         # robot of cycle 3 in place, and half the room was never mapped)
         longest = max((math.dist(xy[a], xy[b]) for a, b in sub.edges()), default=0.0)
         fragile = [(a, b) for a, b in sub.edges() if math.dist(xy[a], xy[b]) > self.fragile * longest]
+        if self.fragile_top and len(fragile) > self.fragile_top:
+            # the layout pulls every link towards one length, so in a large swarm dozens pass
+            # the ratio and every free robot stands next to one (mapping-simple seed 1: all
+            # free robots held from cycle 4 on): only the longest few count
+            fragile = sorted(fragile, key=lambda e: (-math.dist(xy[e[0]], xy[e[1]]), repr(e)))[:self.fragile_top]
         rest_sub = nx.Graph(sub.subgraph(set(sub) - {where.get(t)}))
         rest_sturdy = rest_sub.copy()
         rest_sturdy.remove_edges_from(fragile)

@@ -26,6 +26,7 @@ class _Probe(PlaceHistoryMixin):
         self.keep_loops = True
         self.touch_depth = 0.25
         self.fragile = 0.9
+        self.fragile_top = 0
         self.void = 0.0
         self.hold_points = 2
         self.covered_points = True

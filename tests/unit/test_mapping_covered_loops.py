@@ -14,23 +14,13 @@ import numpy as np
 import pytest
 
 from coordinator.mapping.covered_loops import CoveredFloor
+from tests.unit.flag_oracle import flag_tree
 
-gudhi = pytest.importorskip("gudhi")
 
 
 def gudhi_beta1(graph: nx.Graph, cone: set | None = None) -> int:
     """β1 (Z2) of the clique complex of ``graph`` (up to 2-simplices), with a cone on ``cone``."""
-    label = {v: i for i, v in enumerate(graph.nodes())}
-    st = gudhi.SimplexTree()
-    for v in graph:
-        st.insert([label[v]])
-    for a, b in graph.edges():
-        st.insert([label[a], label[b]])
-    for t in nx.enumerate_all_cliques(graph):
-        if len(t) == 3:
-            st.insert([label[v] for v in t])
-        elif len(t) > 3:
-            break
+    st, label = flag_tree(graph)
     if cone:
         apex = len(label)
         sub = graph.subgraph(cone)

@@ -7,7 +7,6 @@ from __future__ import annotations
 import itertools
 import math
 
-import gudhi
 import networkx as nx
 import numpy as np
 import pytest
@@ -16,6 +15,7 @@ from hypothesis import strategies as st
 
 from coordinator.mapping.redundant import is_redundant, remove_redundant_vertices, z2_beta1
 from coordinator.mapping.wavefront import compute_gvg
+from tests.unit.flag_oracle import flag_tree
 
 
 def king_grid(nx_: int, ny: int, blocked: set[tuple[int, int]] = frozenset()) -> nx.Graph:
@@ -33,18 +33,7 @@ def king_grid(nx_: int, ny: int, blocked: set[tuple[int, int]] = frozenset()) ->
 
 def flag_betti(graph: nx.Graph, vertices) -> list[int]:
     """β0, β1 of the clique complex (dim ≤ 2) induced on ``vertices`` (gudhi oracle)."""
-    sub = graph.subgraph(vertices)
-    index = {v: n for n, v in enumerate(sub)}
-    tree = gudhi.SimplexTree()
-    for v in sub:
-        tree.insert([index[v]])
-    for a, b in sub.edges():
-        tree.insert([index[a], index[b]])
-    for clique in nx.enumerate_all_cliques(sub):
-        if len(clique) == 3:
-            tree.insert([index[v] for v in clique])
-        elif len(clique) > 3:
-            break
+    tree, _ = flag_tree(graph.subgraph(vertices))
     tree.compute_persistence(persistence_dim_max=True)
     betti = tree.betti_numbers() + [0, 0]
     return betti[:2]

@@ -114,7 +114,9 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     the map's clean-up dropped it; 0: once dropped it may go. mapping-simple seed 1 with 1
     stops at cycle 8 with 16 free robots held and dropped cycle after cycle and the bottom
     of the room unmapped; with 0 the whole room is mapped in 11 cycles, β1 still 1 of 3,
-    and structured loses both its loops, so it stays 1).
+    and structured loses both its loops, so it stays 1), ``fragile_top`` (0; N: of the
+    links past the ``fragile`` ratio only the N longest count; mapping-simple seed 1 with 5:
+    the same β1 = 2, 83 robots kept instead of 64, 2.21 r_v instead of 1.45).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

@@ -90,6 +90,8 @@ class Physics:
         pymunk steps per tick (default: so that one substep moves at most r/2 at max speed).
     touch_tolerance : float, optional
         Gap in metres at which a contact is felt (default 0.1 · robot_radius).
+    rest_mass : float
+        Mass of a robot at rest over that of a driving one (1 or more; default 1, no brakes).
     """
 
     def __init__(

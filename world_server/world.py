@@ -78,6 +78,9 @@ class World:
         Landmarks to use as given.
     landmark_kinds : tuple of str
         Kinds generated with ``landmark_delta`` (default free points and corners).
+    rest_mass : float
+        Brakes: a robot at rest weighs this many driving ones (1: none; see
+        :mod:`world_server.physics`).
     """
 
     def __init__(

@@ -252,3 +252,13 @@ def test_packing_pauses_the_collector_only_while_it_runs() -> None:
         assert not gc.isenabled()  # a caller's choice is kept
     finally:
         gc.enable()
+
+
+def test_the_scenario_brakes_reach_the_physics() -> None:
+    from swarm_runtime.scenario import load_scenario
+    from world_server.node import build_world
+
+    world, _ = build_world(load_scenario("mapping-loop"))
+    assert world.physics.rest_mass == 50.0
+    world, _ = build_world(load_scenario("mapping-quick"))
+    assert world.physics.rest_mass == 1.0

@@ -34,6 +34,8 @@ from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 
 import networkx as nx
 
+from coordinator.mapping.free_loops import z2_reduce as _reduce
+
 __all__ = ["CoveredFloor", "pocket_loops"]
 
 
@@ -138,16 +140,6 @@ def pocket_loops(
             if not _touched_inside(loop, bearing, touch):
                 out.append(loop)
     return out
-
-
-def _reduce(v: int, pivots: dict[int, int]) -> int:
-    while v:
-        top = v.bit_length() - 1
-        p = pivots.get(top)
-        if p is None:
-            return v
-        v ^= p
-    return 0
 
 
 class CoveredFloor:

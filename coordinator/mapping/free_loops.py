@@ -43,7 +43,7 @@ import numpy as np
 
 from coordinator.mapping.redundant import z2_beta1
 
-__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "void_points", "crossing_cochains", "cluster_points", "graph_triangles", "in_triangles", "enclosed_points", "obstacle_rank", "betti", "loop_parities", "heavy_loss",
+__all__ = ["PlacementHistory", "embed_places", "obstacle_points", "void_points", "crossing_cochains", "cluster_points", "graph_triangles", "in_triangles", "enclosed_points", "obstacle_rank", "betti", "loop_parities", "heavy_loss", "z2_reduce",
            "open_free_loops"]
 
 Place = tuple[int, int]  # (robot id, place number)
@@ -275,14 +275,25 @@ def cluster_points(points: np.ndarray, link: float = 0.35, min_points: int = 3) 
     return out
 
 
-def _insert(v: int, pivots: dict[int, int]) -> bool:
+def z2_reduce(v: int, pivots: Mapping[int, int]) -> int:
+    """``v`` (a Z2 vector as a bitset) reduced by ``pivots`` (top bit → vector with that top bit).
+
+    >>> z2_reduce(0b110, {2: 0b101}), z2_reduce(0b101, {2: 0b101})
+    (3, 0)
+    """
     while v:
-        top = v.bit_length() - 1
-        if top not in pivots:
-            pivots[top] = v
-            return True
-        v ^= pivots[top]
-    return False
+        p = pivots.get(v.bit_length() - 1)
+        if p is None:
+            return v
+        v ^= p
+    return 0
+
+
+def _insert(v: int, pivots: dict[int, int]) -> bool:
+    v = z2_reduce(v, pivots)
+    if v:
+        pivots[v.bit_length() - 1] = v
+    return bool(v)
 
 
 def graph_triangles(graph: nx.Graph) -> list[tuple[Hashable, Hashable, Hashable]]:
@@ -324,11 +335,8 @@ def enclosed_points(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int =
     5
     """
     out = 0
-    for cycle in nx.cycle_basis(sub):
-        v = 0
-        for a, b in zip(cycle, cycle[1:] + cycle[:1]):
-            v ^= cochain[frozenset((a, b))]
-        out |= v & mask
+    for v in loop_parities(sub, cochain, mask):
+        out |= v
     return out
 
 
@@ -341,11 +349,8 @@ def obstacle_rank(sub: nx.Graph, cochain: Mapping[frozenset, int], mask: int = -
     1
     """
     found: dict[int, int] = {}
-    for cycle in nx.cycle_basis(sub):
-        v = 0
-        for a, b in zip(cycle, cycle[1:] + cycle[:1]):
-            v ^= cochain[frozenset((a, b))]
-        _insert(v & mask, found)
+    for v in loop_parities(sub, cochain, mask):
+        _insert(v, found)
     return len(found)
 
 
@@ -389,10 +394,7 @@ def heavy_loss(before: Iterable[int], after: Iterable[int], min_lost: int = 2, m
         _insert(v, sub)
     quotient: dict[int, int] = {}
     for v in before:
-        w = v
-        for top in sorted(sub, reverse=True):
-            if w >> top & 1:
-                w ^= sub[top]
+        w = z2_reduce(v, sub)
         if w:
             _insert(w, quotient)
     if not quotient:

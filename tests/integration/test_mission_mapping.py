@@ -15,7 +15,7 @@ import pytest
 from tests.conftest import pids_in_session
 
 
-# The scenario's seed 1 passes the truth check; over seeds 1-10, 9 do (README, Mapping).
+# The scenario's seed 1 passes the truth check; over seeds 1-10, 8 do (README, Mapping).
 # Lockstep makes the run deterministic, so this is a regression test of seed 1, not a
 # claim about the pass rate. About 50 s.
 @pytest.mark.timeout(900)

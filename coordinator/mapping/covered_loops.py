@@ -28,13 +28,12 @@ taken as a pocket and filled, unless the place touched something in that sector.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 
 import networkx as nx
 
-from coordinator.mapping.free_loops import z2_reduce as _reduce
+from coordinator.mapping.free_loops import graph_triangles, z2_reduce as _reduce
 
 __all__ = ["CoveredFloor", "pocket_loops"]
 
@@ -170,17 +169,10 @@ class CoveredFloor:
         for e in history.edges():
             self._index.setdefault(frozenset(e), len(self._index))
         self._pivots: dict[int, int] = {}
-        order = {v: n for n, v in enumerate(sorted(history.nodes(), key=repr))}
-        for a in history:
-            up = [b for b in history.neighbors(a) if order[b] > order[a]]
-            for b, c in itertools.combinations(up, 2):
-                if history.has_edge(b, c):
-                    row = _reduce(self._bit(a, b) ^ self._bit(b, c) ^ self._bit(a, c), self._pivots)
-                    if row:
-                        self._pivots[row.bit_length() - 1] = row
-        for loop in fills:  # pockets (pocket_loops): filled as if triangulated
+        # the triangles' boundaries, then the pockets' loops (filled as if triangulated)
+        for loop in [*graph_triangles(history), *fills]:
             row = 0
-            for a, b in zip(loop, list(loop[1:]) + list(loop[:1])):
+            for a, b in zip(loop, [*loop[1:], *loop[:1]]):
                 row ^= self._bit(a, b)
             row = _reduce(row, self._pivots)
             if row:

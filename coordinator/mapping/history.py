@@ -103,7 +103,9 @@ class PlaceHistoryMixin:
         rest_sturdy = rest_sub.copy()
         rest_sturdy.remove_edges_from(fragile)
         lost_points = before & ~enclosed_points(rest_sturdy, cochain, mask)
-        near = {where.get(t)} | (set(sub[where[t]]) if where.get(t) in sub else set())
+        # a robot next to a long link of a loop is held whatever it holds itself: the nudge of
+        # its leaving may break the link (``fragile_near`` 0: only the loops it holds count)
+        near = ({where.get(t)} | (set(sub[where[t]]) if where.get(t) in sub else set())) if self.fragile_near else set()
         length = ({frozenset(e): math.dist(xy[e[0]], xy[e[1]]) for e in fragile}
                   if lost_points and self.weakest_link else None)
         if lost_points and not near & self._loop_long_links(sub, cochain, mask & lost_points, fragile, length):

@@ -151,6 +151,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.touch_depth = float(m.get("touch_depth", 0.25))
         self.fragile = float(m.get("fragile", 0.9))
         self.fragile_top = int(m.get("fragile_top", 0))
+        self.fragile_near = bool(m.get("fragile_near", 1))
         self.thin_cycles = bool(m.get("thin_cycles", 1))
         self.prune = bool(m.get("prune", 1))
         self.clean_cycles = bool(m.get("clean_cycles", 1))

@@ -11,7 +11,7 @@ The chain is a list of robot IDs ``c_0, c_1, …, c_m`` (consecutive ones see ea
 Bearing-only rules, per tick:
 
 1. **Skip ahead.** The target is the *furthest* chain robot in sight, never one behind the
-   current target. A robot is in sight only along an unobstructed line, so driving straight
+   current target while one at or beyond it is in sight. A robot is in sight only along an unobstructed line, so driving straight
    at it never drives into a wall (the touch slide of §3.3.2 handles grazing contacts).
 2. **Pass beside.** Touching the target robot (its bearing lies in an active touch
    sector) means the next chain robot is still out of sight, typically because the chain
@@ -21,9 +21,14 @@ Bearing-only rules, per tick:
    the robot then heads on and rule 5 handles a contact with the other one.
 3. **End.** Touching the last chain robot ends the follow (``at_end``). Callers usually
    stop earlier, when enough references of the destination are in sight for homing.
-4. **Lost.** No chain robot at or beyond the current target in sight: ``lost`` is set and
-   the velocity is zero; the behaviour drives back along its odometry (as §3.3.2 prescribes
-   for a lost single visual link) until a chain robot is in sight again.
+4. **Fall back, or lost.** No chain robot at or beyond the current target in sight: the
+   target becomes the furthest chain robot *behind* it that is in sight (a robot sliding
+   along a wall round an obstacle corner loses the robot it skipped ahead to; mapping-simple
+   seed 1 lost 6 of its 58 free robots in cycle 2 this way, each given up after three
+   trips that ended within centimetres of where the next robot went out of sight). With no
+   chain robot in sight at all ``lost`` is set and the velocity is zero; the behaviour
+   drives back along its odometry (as §3.3.2 prescribes for a lost single visual link)
+   until a chain robot is in sight again.
 5. **Detour.** Wedged (the slid velocity is below a third of the speed) against a robot that
    is not the target, e.g. one parked in the gap between an obstacle corner and the chain:
    orbit that robot on the side that leaves the most speed after sliding (``detour`` =
@@ -138,6 +143,8 @@ def chain_follow(
     (2, 0.0, 0.3)
     """
     ahead = [k for k in range(max(index, 0), len(chain)) if chain[k] in bearings]
+    if not ahead:
+        ahead = [k for k in range(0, min(max(index, 0), len(chain))) if chain[k] in bearings]
     if not ahead:
         return ChainStep(0.0, 0.0, index, lost=True)
     index = ahead[-1]

@@ -72,12 +72,18 @@ def test_follows_the_chain_round_the_corner_to_its_end(heading: float) -> None:
     assert max(p[1] for p in trace) > 3.5
 
 
-def test_skips_ahead_and_never_goes_back() -> None:
+def test_skips_ahead_and_goes_back_only_when_nothing_ahead_is_in_sight() -> None:
     bearings = {0: math.pi, 1: 0.2, 2: 0.1}
     step = chain_follow(bearings, [0, 1, 2, 3], 1)
     assert step.index == 2
-    later = chain_follow({0: math.pi}, [0, 1, 2, 3], 2)
-    assert later.lost and later.index == 2 and (later.vx, later.vy) == (0.0, 0.0)
+    # robot 0 behind is ignored while 2 is in sight ...
+    assert chain_follow({0: math.pi, 2: 0.1}, [0, 1, 2, 3], 2).index == 2
+    # ... and becomes the target once nothing at or beyond the target is in sight
+    back = chain_follow({0: math.pi, 1: math.pi / 2}, [0, 1, 2, 3], 2)
+    assert not back.lost and back.index == 1
+    assert back.vx == pytest.approx(0.0, abs=1e-9) and back.vy == pytest.approx(0.3)
+    lost = chain_follow({9: 0.0}, [0, 1, 2, 3], 2)
+    assert lost.lost and lost.index == 2 and (lost.vx, lost.vy) == (0.0, 0.0)
 
 
 def test_touching_the_target_orbits_it_until_the_next_is_seen() -> None:

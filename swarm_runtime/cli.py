@@ -136,6 +136,32 @@ def _check_runnable(scenario: dict[str, Any]) -> None:
         load_map(m["file"] or (m["name"] if not m["params"] else {"name": m["name"], **m["params"]}))
     except MapError as exc:
         raise ValueError(str(exc)) from None
+    _check_mission_params(scenario)
+
+
+def _check_mission_params(scenario: dict[str, Any]) -> None:
+    """Build the mission's coordinator and one robot's behaviour from the scenario, so that a
+    bad ``[mission]`` value fails here (exit 2) instead of crashing a process mid-run.
+
+    Both are pure constructors (no I/O) that read and convert their parameters; a generator
+    seeded 0 stands in for the run's streams, which this does not touch.
+    """
+    import numpy as np
+
+    from coordinator.missions import make_mission
+    from swarm_agents.behaviours import make_behaviour
+
+    name = scenario["run"]["mission"]
+    try:
+        make_mission(name, scenario, list(range(int(scenario["robots"]["count"]))), np.random.default_rng(0))
+        make_behaviour(name, 0, scenario, np.random.default_rng(0))
+    except (ValueError, TypeError, KeyError) as exc:
+        msg = str(exc.args[0]) if isinstance(exc, KeyError) and exc.args else str(exc)
+        if "mission." not in msg:
+            # name the field whose value the converter choked on ("could not convert ...: 'abc'")
+            bad = [k for k, v in (scenario.get("mission") or {}).items() if repr(v) in msg or str(v) in msg.split()]
+            msg = f"mission.{bad[0]} = {scenario['mission'][bad[0]]!r}: {msg}" if len(bad) == 1 else f"[mission] of {name!r}: {msg}"
+        raise ValueError(msg) from None
 
 
 def scenarios_main(argv: list[str]) -> int:

@@ -164,9 +164,14 @@ def test_agent_started_before_router_joins(procs, tmp_path, free_port):
 
 def test_bad_arguments_exit_2(procs, tmp_path):
     for args in (["run", "no-such-scenario"], ["run", "disperse", "--set", "robots.count=-3"],
-                 ["run", "disperse", "--set", "map.name=\"atlantis\""], ["frobnicate"]):
+                 ["run", "disperse", "--set", "map.name=\"atlantis\""], ["frobnicate"],
+                 ["run", "mapping-quick", "--set", "mission.order=\"bogus\""],
+                 ["run", "mapping-quick", "--set", "mission.gamma=\"wide\""]):
         p = procs.swarm(*args, "--out", str(tmp_path)) if args[0] == "run" else procs.swarm(*args)
         _, err = p.communicate(timeout=60)
         assert p.returncode == 2, (args, err)
         lines = [ln for ln in err.decode().strip().splitlines() if ln]
         assert len(lines) == 1, lines
+        if "mission." in args[-1]:  # a bad mission value names its field, before any process starts
+            assert args[-1].split("=")[0] in lines[0], lines
+            assert not list(tmp_path.iterdir()), "no run folder for a run that never started"

@@ -14,7 +14,7 @@ the two small rooms of the tests, ``mapping-quick`` (18 robots, 3.6 m × 3 m, on
 estimate n ≈ W + βL, robots used, APGVG cycles, deployments, kept robots, robots dropped
 from the map by thinning / free-loop opening / dead-end pruning, β0/β1 of the Rips
 sub-complex induced by the kept robots at their true positions vs the number of holes of
-the free space, the largest distance of a kept
+the free space, how many of those loops go round holes (the rest go round free floor), the largest distance of a kept
 robot to the true medial axis (in r_v), ticks and wall time.
 
 How the maps were rebuilt (the dissertation's figures are missing): see the map
@@ -88,7 +88,10 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     beta1 = z2_beta1(set(graph), [frozenset(e) for e in graph.edges()], tri) if kept else 0
     axis = medial_axis_samples(poly)
     far = max((float(np.min(np.hypot(*(axis - xy[r]).T))) for r in kept), default=0.0)
-    return {"beta0": beta0, "beta1": beta1, "max_axis_dist": far / r_v}
+    from world_server.truth.holes import hole_loops, hole_points
+
+    loops = hole_loops(hole_points(world_map), {r: tuple(xy[r]) for r in graph}, graph.edges())
+    return {"beta0": beta0, "beta1": beta1, "hole_loops": loops, "max_axis_dist": far / r_v}
 
 
 def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0,
@@ -149,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(exc))
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
-              "dropped thin/loops/ends", "β0", "β1",
+              "dropped thin/loops/ends", "β0", "β1", "β1 round holes",
               "axis/r_v", "done", "ticks", "wall s", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
@@ -159,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
             r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress, not args.no_codec)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
-                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], f"{r['max_axis_dist']:.2f}", r["done"],
+                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["done"],
                 r["ticks"], f"{r['wall_s']:.0f}", DISSERTATION.get(name, "-") if not ov else "-")))
             sys.stdout.flush()
     return 0

@@ -71,7 +71,9 @@ class MappingJudge(CoverageJudge):
     """Mapping (ch. 4): is the APGVG of kept robots topologically right and near the medial axis?
 
     * the sub-complex of the **true** visibility Rips complex induced by the kept robots is
-      connected and its β1 equals the number of holes of the free space;
+      connected and its β1 equals the number of holes of the free space, and as many
+      independent loops of it go round holes (not one round free floor in place of one
+      round an obstacle);
     * every kept robot lies within r_v of the free space's medial axis;
     * fewer robots were used than full coverage of the map needs (hexagonal packing).
     """
@@ -80,7 +82,7 @@ class MappingJudge(CoverageJudge):
         from coordinator.topology.homology import betti_numbers
         from coordinator.topology.rips import rips_from_neighbours
         from world_server.truth.hexpack import hex_packing_count
-        from world_server.truth.holes import hole_count
+        from world_server.truth.holes import hole_count, hole_loops, hole_points
         from world_server.truth.medial_axis import distance_to_medial_axis
 
         summary = coord.get("summary", {})
@@ -102,6 +104,9 @@ class MappingJudge(CoverageJudge):
             "kept_beta0": int(betti[0]) if betti else 0,
             "kept_beta1": int(betti[1]) if len(betti) > 1 else 0,
             "holes": holes,
+            # the loops that go round holes (the rest of β1 goes round free floor)
+            "kept_hole_loops": hole_loops(hole_points(self.map), pos,
+                                          [(a, b) for a, nb in nbrs.items() for b in nb if a < b]) if holes else 0,
             "max_dist_to_medial_axis": float(dist.max()) if len(dist) else float("nan"),
             "share_within_rv_of_medial_axis": float(np.mean(dist <= self.r_v)) if len(dist) else 0.0,
             "robots_used": used,
@@ -113,6 +118,7 @@ class MappingJudge(CoverageJudge):
 
     def ok(self, metrics: Mapping[str, Any]) -> bool:
         return (metrics.get("kept_beta0") == 1 and metrics.get("kept_beta1") == metrics.get("holes")
+                and metrics.get("kept_hole_loops", metrics.get("holes")) == metrics.get("holes")
                 and metrics.get("share_within_rv_of_medial_axis", 0.0) == 1.0)
 
     def export(self, out_dir: Any, coord: Mapping[str, Any], world: Any) -> None:
@@ -183,7 +189,7 @@ class ExplorationJudge:
         from coordinator.exploration.metrics import accuracy, hole_ratio
         from coordinator.topology.complex import SimplicialComplex
         from coordinator.topology.homology import betti_numbers
-        from world_server.truth.holes import hole_count
+        from world_server.truth.holes import hole_count, hole_loops, hole_points
 
         m = self.metrics(world, coord)
         K = SimplicialComplex([tuple(s) for s in self._free(coord)], max_dim=2)

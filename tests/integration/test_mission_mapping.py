@@ -34,6 +34,7 @@ def test_mapping_quick_builds_a_gvg_with_the_right_topology(procs, tmp_path):
     assert res["mission_done"] is True
     m = res["metrics"]
     assert m["kept_beta0"] == 1 and m["kept_beta1"] == m["holes"] == 1
+    assert m["kept_hole_loops"] == 1  # and that loop goes round the obstacle
     assert m["share_within_rv_of_medial_axis"] == 1.0
     assert m["apgvg_cycles"] >= 2  # the robots ran out once: stitching was exercised
     assert m["kept_robots"] <= m["robots_used"] <= res["scenario"]["robots"]["count"]

@@ -21,6 +21,7 @@ from world_server.truth import (
     hole_count,
     medial_axis,
 )
+from world_server.truth.holes import hole_loops, hole_points
 
 SQUARE = WorldMap("sq", ((0, 0), (4, 0), (4, 4), (0, 4)), (), {"source": (2, 2)})
 # the table of test_maps.EXPECTED_OBSTACLES, by construction of each map
@@ -171,3 +172,51 @@ def test_thin_wall_does_not_leak_contamination() -> None:
     assert not tr.contaminated[left].any()  # ... and still clear
     right_low = (tr.raster.cells[:, 0] > 1.21) & (tr.raster.cells[:, 1] < 2.0)
     assert tr.contaminated[right_low].all() and f > 0.4
+
+
+def _ring(bounds: tuple[float, float, float, float], offset: float, step: float = 0.4) -> list[tuple[float, float]]:
+    """Points every ``step`` m on the rectangle ``bounds`` grown by ``offset``, in order."""
+    x0, y0, x1, y1 = bounds[0] - offset, bounds[1] - offset, bounds[2] + offset, bounds[3] + offset
+    ring = shapely.LinearRing([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+    return [ring.interpolate(d).coords[0] for d in np.arange(0.0, ring.length, step)]
+
+
+def _ring_graph(rings: list[list[tuple[float, float]]]) -> tuple[dict[int, tuple[float, float]], list[tuple[int, int]]]:
+    pos: dict[int, tuple[float, float]] = {}
+    edges: list[tuple[int, int]] = []
+    for ring in rings:
+        ids = list(range(len(pos), len(pos) + len(ring)))
+        pos.update(zip(ids, ring))
+        edges += list(zip(ids, ids[1:] + ids[:1]))
+    return pos, edges
+
+
+def test_hole_points_lie_inside_the_holes() -> None:
+    for name in sorted(EXPECTED_OBSTACLES):
+        m = CATALOGUE[name][0]()
+        pts = hole_points(m)
+        assert len(pts) == hole_count(m)
+        assert not m.contains(pts).any() if len(pts) else True
+        holes = [shapely.Polygon(r) for r in m.polygon.interiors]
+        assert sorted(next(k for k, h in enumerate(holes) if h.contains(shapely.Point(p))) for p in pts) == list(range(len(holes)))
+
+
+def test_hole_loops_count_loops_round_holes_not_round_floor() -> None:
+    m = CATALOGUE["simple-entrance"][0]()
+    holes = [shapely.Polygon(r).bounds for r in m.polygon.interiors]
+    pts = hole_points(m)
+    one = _ring(holes[0], 0.4)
+    floor = [(x, y) for x, y in _ring((1.0, 0.5, 2.0, 1.5), 0.3)]  # round free floor in a corner
+    pos, edges = _ring_graph([one])
+    assert hole_loops(pts, pos, edges) == 1
+    pos, edges = _ring_graph([floor])
+    assert hole_loops(pts, pos, edges) == 0  # a loop (β1 = 1) that goes round no hole
+    pos, edges = _ring_graph([one, _ring(holes[1], 0.4), floor])
+    assert hole_loops(pts, pos, edges) == 2
+    # one loop round all three obstacles: β1 = 1 and one hole loop, not three
+    x0 = min(b[0] for b in holes); y0 = min(b[1] for b in holes)
+    x1 = max(b[2] for b in holes); y1 = max(b[3] for b in holes)
+    pos, edges = _ring_graph([_ring((x0, y0, x1, y1), 0.4)])
+    assert hole_loops(pts, pos, edges) == 1
+    pos, edges = _ring_graph([_ring(h, 0.4) for h in holes])
+    assert hole_loops(pts, pos, edges) == 3 == hole_count(m)

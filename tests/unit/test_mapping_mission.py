@@ -62,6 +62,10 @@ def _run_and_judge(name: str, seed: int) -> tuple[dict, bool, int, float]:
     far = max(float(np.min(np.hypot(*(axis - xy[r]).T))) for r in kept) / r_v
     summary["holes"] = run.map.n_holes
     summary["robot_count"] = int(sc["robots"]["count"])
+    from world_server.truth.holes import hole_loops, hole_points
+
+    # the loop(s) go round the hole(s), not round free floor
+    summary["hole_loops"] = hole_loops(hole_points(run.map), {r: tuple(xy[r]) for r in graph}, graph.edges())
     return summary, nx.is_connected(graph), beta1, far
 
 
@@ -76,7 +80,7 @@ def test_mapping_loop_builds_one_loop_on_the_medial_axis(registered: None) -> No
         summary, connected, beta1, far = _run_and_judge("mapping-loop", seed)
         assert summary["done"] and summary["apgvg_cycles"] >= 2, seed
         assert summary["robots_used"] <= summary["robot_count"]
-        assert connected and beta1 == summary["holes"], (seed, connected, beta1)
+        assert connected and beta1 == summary["holes"] == summary["hole_loops"], (seed, connected, beta1)
         assert far <= 1.0, (seed, far)
 
 
@@ -90,6 +94,6 @@ def test_mapping_quick_topology_holds_on_most_seeds(registered: None) -> None:
     for seed in range(1, 11):
         summary, connected, beta1, far = _run_and_judge("mapping-quick", seed)
         assert far <= 1.0, (seed, far)  # the geometry holds on every seed
-        if connected and beta1 == summary["holes"]:
+        if connected and beta1 == summary["holes"] == summary["hole_loops"]:
             passed.append(seed)
     assert len(passed) >= 8, passed

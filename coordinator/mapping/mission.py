@@ -116,7 +116,11 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
     of the room unmapped; with 0 the whole room is mapped in 11 cycles, β1 still 1 of 3,
     and structured loses both its loops, so it stays 1), ``fragile_top`` (0; N: of the
     links past the ``fragile`` ratio only the N longest count; mapping-simple seed 1 with 5:
-    the same β1 = 2, 83 robots kept instead of 64, 2.21 r_v instead of 1.45).
+    the same β1 = 2, 83 robots kept instead of 64, 2.21 r_v instead of 1.45),
+    ``fragile_near`` (1; 0: a free robot next to a long link is held only for the loops it
+    holds itself, not for a loop that hung on that link before it left; mapping-simple seed 1:
+    the run goes on to 10 cycles and 248 deployments instead of stopping with every free
+    robot held, but keeps 86 robots and β1 = 1; mapping-loop 9 of 11).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

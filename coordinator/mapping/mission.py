@@ -41,6 +41,7 @@ from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
 from coordinator.mapping.free_loops import PlacementHistory
 from coordinator.mapping.history import PlaceHistoryMixin
+from coordinator.mapping.repair import LinkRepairMixin
 from coordinator.mapping.retract import release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
@@ -60,7 +61,7 @@ def _one_of(m: Mapping[str, Any], key: str, choices: tuple[str, ...]) -> str:
     return value
 
 
-class MappingMission(PlaceHistoryMixin, CoverageMission):
+class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     """Coordinator of the mapping mission (dissertation §4.2, Algorithm 6).
 
     ``config["mission"]`` parameters, besides those of :class:`CoverageMission`: ``gamma``
@@ -156,6 +157,11 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self.fragile = float(m.get("fragile", 0.9))
         self.fragile_top = int(m.get("fragile_top", 0))
         self.fragile_near = bool(m.get("fragile_near", 1))
+        self.repair_links = bool(m.get("repair_links", 0))
+        self.repair_tries = int(m.get("repair_tries", 2))
+        self.link_homes: dict[int, dict[int, float]] = {}
+        self.repair_count: dict[tuple[int, int], int] = {}
+        self.repairs = 0
         self.thin_cycles = bool(m.get("thin_cycles", 1))
         self.prune = bool(m.get("prune", 1))
         self.clean_cycles = bool(m.get("clean_cycles", 1))
@@ -386,6 +392,10 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
         self._goto_phase("settle")
 
     def _phase_settle(self, tick: int, out: MissionOutput) -> None:
+        if (self.repair_links and self.stage > 1 and self.trip is None and not self._busy()
+                and tick - self.phase_tick >= self.settle_ticks and self._repair_links(out)):
+            self._goto_phase("repairing")
+            return
         if self.trip is not None and self.stage > 1 and not self._busy() and tick - self.phase_tick >= self.settle_ticks:
             bearings = self._bearings()
             t, v, w = self.trip["robot"], self.trip["v"], self.trip["w"]
@@ -657,6 +667,7 @@ class MappingMission(PlaceHistoryMixin, CoverageMission):
             "apgvg_cycles": self.stage - 1,
             "deployments": self.deployments if self.stage > 1 else self.cycles,
             "follows": self.follows,
+            "link_repairs": self.repairs,
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

@@ -27,6 +27,7 @@ class _Probe(PlaceHistoryMixin):
         self.touch_depth = 0.25
         self.fragile = 0.9
         self.fragile_top = 0
+        self.fragile_near = True
         self.void = 0.0
         self.hold_points = 2
         self.covered_points = True

@@ -50,6 +50,7 @@ def pick_repairs(
     members: Collection[int],
     busy: Collection[int] = (),
     min_refs: int = 2,
+    min_drift: float = 0.01,
 ) -> dict[int, dict[int, float]]:
     """Map robots to send home, each with the desired bearings (rad, own frame) to use.
 
@@ -65,6 +66,10 @@ def pick_repairs(
         Robots with a task running (left alone).
     min_refs : int
         Recorded neighbours a robot must still see to home on them.
+    min_drift : float
+        RMS bearing drift (rad) below which a robot has not moved and is not sent: when
+        the robot that moved sees too few of its references, homing its neighbour, which
+        stands where it stood, would not mend the link (mapping-quick seed 4).
 
     Returns
     -------
@@ -95,7 +100,7 @@ def pick_repairs(
                 if x in busy:
                     continue
                 drift, refs = bearing_drift(bearings[x], homes.get(x, {}))
-                if refs >= min_refs and (best is None or drift > best[0]):
+                if refs >= min_refs and drift >= min_drift and (best is None or drift > best[0]):
                     best = (drift, x)
             if best is not None:
                 x = best[1]

@@ -62,3 +62,12 @@ def test_bearing_drift_wraps_round() -> None:
     d, n = bearing_drift({1: math.pi - 0.01}, {1: -math.pi + 0.01})
     assert n == 1 and math.isclose(d, 0.02, abs_tol=1e-9)
     assert bearing_drift({}, {1: 0.0}) == (math.inf, 0)
+
+
+def test_a_neighbour_that_did_not_move_is_not_sent_home() -> None:
+    homes = bearings_of(LATTICE)
+    moved = dict(LATTICE)
+    moved[5] = (1.425, 1.6)  # pushed far off: it sees none of its references any more
+    now = bearings_of(moved)
+    assert not set(now[5]) & set(homes[5])
+    assert pick_repairs(homes, now, set(LATTICE)) == {}

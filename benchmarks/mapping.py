@@ -125,6 +125,7 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
         "robots": int(sc["robots"]["count"]), "used": summary["robots_used"],
         "cycles": summary["apgvg_cycles"], "deployments": summary["deployments"],
         "kept": len(summary["kept"]), "done": summary["done"], "ticks": run.world.tick, "wall_s": wall,
+        "repairs": summary.get("link_repairs", 0),
         "drops": "/".join(str(summary["map_drops"].get(k, 0)) for k in ("thinned", "free_loops", "dead_ends")),
         **topo,
     }
@@ -153,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
               "dropped thin/loops/ends", "β0", "β1", "β1 round holes",
-              "axis/r_v", "done", "ticks", "wall s", "dissertation")
+              "axis/r_v", "done", "ticks", "wall s", "link repairs", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
         if args.only and args.only != (ov.get("map.name") or name):
@@ -163,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
                 r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["done"],
-                r["ticks"], f"{r['wall_s']:.0f}", DISSERTATION.get(name, "-") if not ov else "-")))
+                r["ticks"], f"{r['wall_s']:.0f}", r["repairs"], DISSERTATION.get(name, "-") if not ov else "-")))
             sys.stdout.flush()
     return 0
 

@@ -11,7 +11,11 @@ plus one task kind for the transport of redeployable robots to the new frontier:
     default 2) of the robots in ``task.ids`` are in sight — enough references for homing
     at the destination — or when the robot touches the last chain robot. With no chain
     robot in sight it drives back along its odometry to where it last saw one; after
-    ``follow_timeout`` seconds (param, default 240) it ends ``stuck``.
+    ``follow_timeout`` seconds (param, default 240) it ends ``stuck``, and after
+    ``follow_stall`` seconds (param, 0 = off) with no motion commanded at all, too: a
+    robot wedged among robots at rest on every side (mapping-office, cycle 2: free robots
+    left in a pile where the depot released them) slides to a standstill and, with the
+    brakes on, nothing round it gives way.
 
 Bearings and velocities are in the robot's own frame; nothing else is known to it.
 """
@@ -35,7 +39,7 @@ class MappingBehaviour(CoverageBehaviour):
     """Coverage primitives plus ``follow`` (see the module docstring).
 
     Extra mission parameters: ``follow_speed`` (m/s, default: the robot's max speed),
-    ``follow_timeout`` (s, 240), ``detour_time`` (s, 1.5: how long a detour round a robot in
+    ``follow_timeout`` (s, 240), ``follow_stall`` (s, 0 = off), ``detour_time`` (s, 1.5: how long a detour round a robot in
     the way is kept, rule 5 of :func:`~swarm_agents.controllers.chain_follow.chain_follow`).
     """
 
@@ -45,6 +49,7 @@ class MappingBehaviour(CoverageBehaviour):
         self.follow_speed = float(m.get("follow_speed", self.max_speed))
         self.follow_timeout = float(m.get("follow_timeout", 240.0))
         self.detour_time = float(m.get("detour_time", 1.5))
+        self.follow_stall = float(m.get("follow_stall", 0.0))
         self.dt_last = 0.1
         self._reset_follow()
 
@@ -53,6 +58,7 @@ class MappingBehaviour(CoverageBehaviour):
         self.seen_odo = (0.0, 0.0)  # odometry where a chain robot was last in sight
         self.detour: tuple[int, int] | None = None  # rule 5 of chain_follow, kept a moment
         self.detour_left = 0.0
+        self.still = 0.0  # seconds in a row with no motion commanded
 
     def on_task(self, task: Task) -> None:
         super().on_task(task)
@@ -68,6 +74,9 @@ class MappingBehaviour(CoverageBehaviour):
         if self.status not in ("arrived", "stuck"):
             self.t_task += dt
             v = self._follow(task, bearings, frame.touch)
+            self.still = self.still + dt if math.hypot(*v) < 1e-3 else 0.0
+            if self.follow_stall > 0.0 and self.still >= self.follow_stall and self.status not in ("arrived", "stuck"):
+                v = self._finish("stuck")
         n = math.hypot(*v)
         if n > self.max_speed:
             v = (v[0] * self.max_speed / n, v[1] * self.max_speed / n)

@@ -117,6 +117,8 @@ def hole_loops(points: np.ndarray, positions: Mapping[int, Sequence[float]],
                 bits |= 1 << k
         return bits
 
+    # Z2 rank by pivot insertion, written out here rather than taken from the coordinator's
+    # homology or free-loop code: this is the judge of that code and must not share it
     pivots: dict[int, int] = {}
     for cycle in nx.cycle_basis(graph):
         v = 0

@@ -189,7 +189,7 @@ class ExplorationJudge:
         from coordinator.exploration.metrics import accuracy, hole_ratio
         from coordinator.topology.complex import SimplicialComplex
         from coordinator.topology.homology import betti_numbers
-        from world_server.truth.holes import hole_count, hole_loops, hole_points
+        from world_server.truth.holes import hole_count
 
         m = self.metrics(world, coord)
         K = SimplicialComplex([tuple(s) for s in self._free(coord)], max_dim=2)

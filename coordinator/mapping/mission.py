@@ -121,7 +121,10 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     ``fragile_near`` (1; 0: a free robot next to a long link is held only for the loops it
     holds itself, not for a loop that hung on that link before it left; mapping-simple seed 1:
     the run goes on to 10 cycles and 248 deployments instead of stopping with every free
-    robot held, but keeps 86 robots and β1 = 1; mapping-loop 9 of 11).
+    robot held, but keeps 86 robots and β1 = 1; mapping-loop 9 of 11), ``repair_links`` (0;
+    1: between trips, a map robot whose map link broke goes home onto its recorded bearings,
+    :mod:`coordinator.mapping.repair`, at most ``repair_tries``, 2, per cycle; mapping-quick
+    8 of 10 and mapping-loop 10 of 11 as without, mapping-simple seed 1 β1 = 2 as without).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

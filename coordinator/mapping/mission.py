@@ -124,7 +124,11 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     robot held, but keeps 86 robots and β1 = 1; mapping-loop 9 of 11), ``repair_links`` (0;
     1: between trips, a map robot whose map link broke goes home onto its recorded bearings,
     :mod:`coordinator.mapping.repair`, at most ``repair_tries``, 2, per cycle; mapping-quick
-    8 of 10 and mapping-loop 10 of 11 as without, mapping-simple seed 1 β1 = 2 as without).
+    8 of 10 and mapping-loop 10 of 11 as without, mapping-simple seed 1 β1 = 2 as without),
+    ``last_resort`` (0; 1: when every free robot that could go is held for a loop, the ones
+    held before and dropped by the map's clean-up since go back to Λ and the farthest makes
+    the trip, :meth:`_last_resort`; a cycle that placed nothing then ends the run only if it
+    dropped no held robot, or the cycle before placed nothing too).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -162,6 +166,9 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.fragile_near = bool(m.get("fragile_near", 1))
         self.repair_links = bool(m.get("repair_links", 0))
         self.repair_tries = int(m.get("repair_tries", 2))
+        self.last_resort = bool(m.get("last_resort", 0))
+        self.last_resorts = 0
+        self._idle_close = False  # the last cycle placed no robot
         self.link_homes: dict[int, dict[int, float]] = {}
         self.repair_count: dict[tuple[int, int], int] = {}
         self.repairs = 0
@@ -297,6 +304,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             return
         _, whole = self._whole(bearings)
         targets = {v for h in sides for v in (h.i, h.j)}
+        held_again: list[int] = []  # held in this pass after the map's clean-up dropped them
         while True:
             path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
             if path is None:
@@ -309,6 +317,8 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             # the swarm closed a loop through this free robot since Λ was computed
             # (mapping-quick seed 3: the only loop round the obstacle left with a trip)
             t = path[0]
+            if self.last_resort and t in self.unholdable:
+                held_again.append(t)
             logger.info("cycle %d: free robot %d holds a loop of the swarm: kept", self.stage, t)
             loop = ((self._held_loop() & self.free) - {t}) if self.hold_loop else set()
             if loop:
@@ -318,6 +328,8 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
                 self.free.discard(r)
                 usable.discard(r)
                 self.held.add(r)
+        if path is None and held_again:
+            path = self._last_resort(held_again, whole, targets, fence.obstacle_edges)
         if path is None:
             logger.info("no free robot can reach the frontier: closing cycle %d", self.stage)
             self._close(tick, out)
@@ -334,6 +346,27 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             self._goto_phase("travelling")
             return
         self._visit(tick, out, bearings, adj)
+
+    def _last_resort(self, held_again: list[int], whole: Mapping[int, set[int]], targets: set[int],
+                     obstacle_edges: set[frozenset[int]]) -> list[int] | None:
+        """Every free robot that could go is held for a loop, and the first ones were held
+        before and dropped by the map's clean-up (``last_resort``): they go back to Λ and
+        the farthest of them makes the trip anyway.
+
+        Without it the hold and the clean-up undo each other cycle after cycle and the run
+        stops with floor unmapped (mapping-simple seed 1: the same ten robots held and
+        thinned in cycles 6-10, and no robot placed in the bottom right of the room).
+        """
+        for r in held_again:
+            self.kept.pop(r, None)
+            self.held.discard(r)
+            self.free.add(r)
+        path = self._farthest_path(whole, {held_again[0]}, targets, obstacle_edges)
+        if path is not None:
+            self.last_resorts += 1
+            logger.info("cycle %d: every free robot holds a loop; robot %d, dropped from the map before, goes anyway",
+                        self.stage, held_again[0])
+        return path
 
     def _farthest_path(self, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                        obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -582,7 +615,13 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.apgvg_prev = res.gvg.vertices
         self.close_home = {}
         self.redundant = set()
-        if finished(res.frontier, self.free) or placed == 0:
+        # a cycle that placed nothing ends the run, unless robots it held were dropped by
+        # this close: under ``last_resort`` they go in the next cycle (once: two idle
+        # cycles in a row end it)
+        retry = (self.last_resort and placed == 0 and not self._idle_close
+                 and bool(self.free & self.unholdable & self.deployed))
+        self._idle_close = placed == 0
+        if finished(res.frontier, self.free) or (placed == 0 and not retry):
             for r in res.frontier:
                 self.kept.setdefault(r, (cycle, "frontier"))
             if self.retract:
@@ -671,6 +710,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             "deployments": self.deployments if self.stage > 1 else self.cycles,
             "follows": self.follows,
             "link_repairs": self.repairs,
+            "last_resorts": self.last_resorts,
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

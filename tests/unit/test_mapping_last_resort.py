@@ -1,0 +1,39 @@
+"""When every free robot is held for a loop and the first were held and dropped before,
+one of them goes anyway (the mapping mission's ``last_resort``,
+:meth:`~coordinator.mapping.mission.MappingMission._last_resort`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from coordinator.mapping.mission import MappingMission
+
+
+def _mission() -> MappingMission:
+    cfg = {"mission": {"last_resort": 1}, "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+    m = MappingMission(cfg, list(range(6)), np.random.default_rng(0))
+    # a chain 0-1-2-3-4 with the frontier robot 0; 3 and 4 were held in this pass after
+    # the clean-up had dropped them once, 5 is a map robot held long ago
+    m.kept = {0: (2, "frontier"), 3: (2, "link"), 4: (2, "link"), 5: (1, "link")}
+    m.held = {3, 4, 5}
+    m.free = {1, 2}
+    return m
+
+
+WHOLE = {0: {1}, 1: {0, 2}, 2: {1, 3}, 3: {2, 4}, 4: {3, 5}, 5: {4}}
+
+
+def test_the_held_again_robots_return_to_the_free_ones_and_the_first_goes() -> None:
+    m = _mission()
+    path = m._last_resort([4, 3], WHOLE, {0}, set())
+    assert path == [4, 3, 2, 1, 0]  # from robot 4 to the frontier through the chain
+    assert m.free == {1, 2, 3, 4} and m.held == {5}
+    assert sorted(m.kept) == [0, 5]
+    assert m.last_resorts == 1 and m.summary()["last_resorts"] == 1
+
+
+def test_a_robot_cut_off_from_the_frontier_makes_no_trip() -> None:
+    m = _mission()
+    path = m._last_resort([4], {0: set(), 4: {5}, 5: {4}}, {0}, set())
+    assert path is None and m.last_resorts == 0
+    assert 4 in m.free  # back in Λ all the same: the next cycle may use it

@@ -128,7 +128,9 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     ``last_resort`` (0; 1: when every free robot that could go is held for a loop, the ones
     held before and dropped by the map's clean-up since go back to Λ and the farthest makes
     the trip, :meth:`_last_resort`; a cycle that placed nothing then ends the run only if it
-    dropped no held robot, or the cycle before placed nothing too).
+    dropped no held robot, or the cycle before placed nothing too; mapping-simple seeds
+    1–5: the room gets mapped and 85–91 robots kept, β1 = 2, 3, 4 (all three holes and a
+    ring round floor), 2, 3; mapping-quick 5 of 10, so it stays off).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

@@ -130,7 +130,10 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     the trip, :meth:`_last_resort`; a cycle that placed nothing then ends the run only if it
     dropped no held robot, or the cycle before placed nothing too; mapping-simple seeds
     1–5: the room gets mapped and 85–91 robots kept, β1 = 2, 3, 4 (all three holes and a
-    ring round floor), 2, 3; mapping-quick 5 of 10, so it stays off).
+    ring round floor), 2, 3; mapping-quick 5 of 10, so it stays off), ``final_pockets`` (0:
+    ``pocket_links``; N: the covered floor's pockets of up to N links are filled for the
+    finished map's clean-up only, :meth:`_final_free_loops`; mapping-simple seed 3 with
+    ``last_resort`` and 8: β1 = 3, all round the holes).
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:
@@ -171,6 +174,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.last_resort = bool(m.get("last_resort", 0))
         self.last_resorts = 0
         self._idle_close = False  # the last cycle placed no robot
+        self.final_pockets = int(m.get("final_pockets", 0))
         self.link_homes: dict[int, dict[int, float]] = {}
         self.repair_count: dict[tuple[int, int], int] = {}
         self.repairs = 0
@@ -369,6 +373,20 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             logger.info("cycle %d: every free robot holds a loop; robot %d, dropped from the map before, goes anyway",
                         self.stage, held_again[0])
         return path
+
+    def _final_free_loops(self, whole: Mapping[int, set[int]]) -> None:
+        """The finished map's loops round free floor go; with ``final_pockets`` the covered
+        floor's pockets are filled up to that many links for this last clean-up only.
+
+        During the cycles the pockets decide which loops of the swarm hold free robots, and
+        a larger bound there changed every trajectory of mapping-simple; at the end only the
+        map's own loops are judged (seed 3 with ``last_resort``: a ring of five links round
+        floor was the one loop too many). Keep it below the smallest obstacle's perimeter
+        over r_v, like ``pocket_links``.
+        """
+        if self.final_pockets:
+            self.pocket_links, self._floor_key = self.final_pockets, None
+        self._open_free_loops(whole)
 
     def _farthest_path(self, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                        obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -630,7 +648,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
                 thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.tips)
                 self._drop_from_map(set(self.kept) - thin, "final map thinned", "thinned")
             if self.free_loops:
-                self._open_free_loops(whole)
+                self._final_free_loops(whole)
             if self.prune and self.trim_frontier:
                 # mapping has stopped: the last frontier is no growing end any more, so
                 # chains of 𝒦 robots that hang off the map go (GVG branches stay)

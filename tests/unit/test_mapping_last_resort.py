@@ -37,3 +37,15 @@ def test_a_robot_cut_off_from_the_frontier_makes_no_trip() -> None:
     path = m._last_resort([4], {0: set(), 4: {5}, 5: {4}}, {0}, set())
     assert path is None and m.last_resorts == 0
     assert 4 in m.free  # back in Λ all the same: the next cycle may use it
+
+
+def test_final_pockets_apply_to_the_last_clean_up_only(monkeypatch) -> None:
+    cfg = {"mission": {"pocket_links": 4, "final_pockets": 8},
+           "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+    m = MappingMission(cfg, list(range(3)), np.random.default_rng(0))
+    seen: list[tuple[int, object]] = []
+    monkeypatch.setattr(m, "_open_free_loops", lambda whole, frontier=frozenset(): seen.append((m.pocket_links, m._floor_key)))
+    m._floor_key = (3, 7)  # a covered floor cached with pockets of up to 4 links
+    m._open_free_loops({})  # a cycle's clean-up: the bound of the cycles
+    m._final_free_loops({})
+    assert seen == [(4, (3, 7)), (8, None)]  # the last one rebuilds the floor with 8

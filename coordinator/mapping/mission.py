@@ -173,7 +173,6 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.repair_tries = int(m.get("repair_tries", 2))
         self.last_resort = bool(m.get("last_resort", 0))
         self.last_resorts = 0
-        self._idle_close = False  # the last cycle placed no robot
         self.final_pockets = int(m.get("final_pockets", 0))
         self.link_homes: dict[int, dict[int, float]] = {}
         self.repair_count: dict[tuple[int, int], int] = {}
@@ -638,9 +637,9 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         # a cycle that placed nothing ends the run, unless robots it held were dropped by
         # this close: under ``last_resort`` they go in the next cycle (once: two idle
         # cycles in a row end it)
-        retry = (self.last_resort and placed == 0 and not self._idle_close
+        idle_before = len(self.history) > 1 and self.history[-2]["placed"] == 0
+        retry = (self.last_resort and placed == 0 and not idle_before
                  and bool(self.free & self.unholdable & self.deployed))
-        self._idle_close = placed == 0
         if finished(res.frontier, self.free) or (placed == 0 and not retry):
             for r in res.frontier:
                 self.kept.setdefault(r, (cycle, "frontier"))

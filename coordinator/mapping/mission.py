@@ -42,7 +42,7 @@ from coordinator.mapping.export import apgvg_graph, to_json
 from coordinator.mapping.free_loops import PlacementHistory
 from coordinator.mapping.history import PlaceHistoryMixin
 from coordinator.mapping.repair import LinkRepairMixin
-from coordinator.mapping.retract import release_free, thin_map
+from coordinator.mapping.retract import map_needs, release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
 from coordinator.mission import MissionOutput
@@ -174,6 +174,8 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.last_resort = bool(m.get("last_resort", 0))
         self.last_resorts = 0
         self.final_pockets = int(m.get("final_pockets", 0))
+        self.hold_rule = _one_of(m, "hold_rule", ("swarm", "map"))
+        self.unheld = 0
         self.link_homes: dict[int, dict[int, float]] = {}
         self.repair_count: dict[tuple[int, int], int] = {}
         self.repairs = 0
@@ -318,6 +320,13 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
                 usable.discard(path[0])  # robots hang on it: it goes after them
                 continue
             if (not self.rehold and path[0] in self.unholdable) or self._may_leave(path[0], whole):
+                break
+            if self.hold_rule == "map" and not map_needs(self._graph(whole), self._map_robots(), path[0]):
+                # the close would take it off the map again (dead end or Fig 4.6): holding
+                # it keeps nothing and only keeps it from the frontier
+                self.unheld += 1
+                logger.info("cycle %d: free robot %d holds a loop of the swarm the map does not need: it goes",
+                            self.stage, path[0])
                 break
             # the swarm closed a loop through this free robot since Λ was computed
             # (mapping-quick seed 3: the only loop round the obstacle left with a trip)
@@ -730,6 +739,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             "follows": self.follows,
             "link_repairs": self.repairs,
             "last_resorts": self.last_resorts,
+            "unheld": self.unheld,
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

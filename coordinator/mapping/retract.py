@@ -27,7 +27,7 @@ import networkx as nx
 
 from coordinator.mapping.redundant import is_redundant, remove_redundant_vertices
 
-__all__ = ["release_free", "thin_map", "prune_dead_ends"]
+__all__ = ["release_free", "thin_map", "prune_dead_ends", "map_needs"]
 
 
 def _key(v: Hashable) -> tuple[str, str]:
@@ -135,3 +135,22 @@ def prune_dead_ends(graph: nx.Graph, kept: Collection[Hashable], protected: Coll
                 current.discard(v)
                 changed = True
     return current | (set(kept) - set(graph))
+
+
+def map_needs(graph: nx.Graph, members: Collection[Hashable], v: Hashable) -> bool:
+    """Whether the map ``members`` with ``v`` added would keep ``v`` at a cycle's close.
+
+    The close drops a map robot with at most one map neighbour that is no tip
+    (:func:`prune_dead_ends`) and one whose link in the map is connected and has no cycle
+    that does not bound (Fig 4.6, :func:`thin_map`). A free robot the map would drop in
+    either way is not held for a loop of the swarm (the ``hold_rule`` "map" of the mapping
+    mission): holding it only puts it on the map until the close takes it off again.
+
+    >>> G = nx.Graph([(0, 1), (1, 2), (2, 3), (3, 0), (0, 4), (1, 4)])
+    >>> map_needs(G, {0, 1, 2}, 3), map_needs(G, {0, 1, 2, 3}, 4), map_needs(G, {0}, 4)
+    (True, False, False)
+    """
+    current = set(members) | {v}
+    if v not in graph or sum(1 for u in graph.neighbors(v) if u in current and u != v) <= 1:
+        return False
+    return not is_redundant(v, current, graph, _clique_triangle(graph))

@@ -175,6 +175,8 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.last_resorts = 0
         self.final_pockets = int(m.get("final_pockets", 0))
         self.hold_rule = _one_of(m, "hold_rule", ("swarm", "map"))
+        self.squeeze = bool(m.get("squeeze", 0))
+        self.squeezed = 0
         self.unheld = 0
         self.link_homes: dict[int, dict[int, float]] = {}
         self.repair_count: dict[tuple[int, int], int] = {}
@@ -381,6 +383,29 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             logger.info("cycle %d: every free robot holds a loop; robot %d, dropped from the map before, goes anyway",
                         self.stage, held_again[0])
         return path
+
+    def _squeeze(self, whole: Mapping[int, set[int]]) -> None:
+        """Λ ran out with 𝒦 left (``squeeze``): the Fig 4.6 thinning of the final map, run
+        on the map and the new frontier with only the branch tips protected, frees the
+        robots of the frontier's knots; they become Λ and the cycles go on.
+
+        A frontier robot with a single map neighbour is a leaf, which the thinning never
+        takes (a growing end stays). mapping-simple seed 1 with ``hold_rule`` "map": the
+        whole room was mapped but for a 3.5 m gap under the bottom obstacle, with 22 of the
+        87 kept robots on the frontier, knots of them in two corners, and no free robot.
+        """
+        assert self.stage_set is not None
+        members = set(self.kept) | self.stage_set
+        dropped = members - thin_map(self._graph(whole), members, self.g_all, self.tips)
+        if not dropped:
+            return
+        logger.info("cycle %d: no free robot left: %d robots of the frontier's knots freed: %s",
+                    self.stage - 1, len(dropped), sorted(dropped))
+        self.stage_set -= dropped
+        self.old_frontier_edges = {e for e in self.old_frontier_edges if not set(e) & dropped}
+        self._drop_from_map(dropped & set(self.kept), "map thinned to free robots", "squeezed")
+        self.free |= {r for r in dropped if self.failures[r] < self.max_failures}
+        self.squeezed += len(dropped)
 
     def _final_free_loops(self, whole: Mapping[int, set[int]]) -> None:
         """The finished map's loops round free floor go; with ``final_pockets`` the covered
@@ -643,14 +668,16 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.apgvg_prev = res.gvg.vertices
         self.close_home = {}
         self.redundant = set()
+        if self.squeeze and self.retract and res.frontier and not self.free and placed:
+            self._squeeze(whole)
         # a cycle that placed nothing ends the run, unless robots it held were dropped by
         # this close: under ``last_resort`` they go in the next cycle (once: two idle
         # cycles in a row end it)
         idle_before = len(self.history) > 1 and self.history[-2]["placed"] == 0
         retry = (self.last_resort and placed == 0 and not idle_before
                  and bool(self.free & self.unholdable & self.deployed))
-        if finished(res.frontier, self.free) or (placed == 0 and not retry):
-            for r in res.frontier:
+        if finished(self.stage_set, self.free) or (placed == 0 and not retry):
+            for r in self.stage_set:
                 self.kept.setdefault(r, (cycle, "frontier"))
             if self.retract:
                 thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.tips)
@@ -740,6 +767,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             "link_repairs": self.repairs,
             "last_resorts": self.last_resorts,
             "unheld": self.unheld,
+            "squeezed": self.squeezed,
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

@@ -49,3 +49,18 @@ def test_final_pockets_apply_to_the_last_clean_up_only(monkeypatch) -> None:
     m._open_free_loops({})  # a cycle's clean-up: the bound of the cycles
     m._final_free_loops({})
     assert seen == [(4, (3, 7)), (8, None)]  # the last one rebuilds the floor with 8
+
+
+def test_squeeze_frees_the_frontier_knot_and_keeps_the_growing_end() -> None:
+    cfg = {"mission": {"squeeze": 1}, "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+    m = MappingMission(cfg, list(range(7)), np.random.default_rng(0))
+    # map chain 0-1-2; frontier knot 3, 4, 5 (a filled triangle 2-3-4 and 3-4-5) and the
+    # frontier leaf 6 off robot 0; no free robot is left
+    m.kept = {0: (1, "gvg"), 1: (1, "gvg"), 2: (1, "gvg")}
+    m.stage_set = {3, 4, 5, 6}
+    m.free = set()
+    whole = {0: {1, 6}, 1: {0, 2}, 2: {1, 3, 4}, 3: {2, 4, 5}, 4: {2, 3, 5}, 5: {3, 4}, 6: {0}}
+    m._squeeze(whole)
+    assert m.free == {3} or m.free == {4}  # one robot of the band 3-4 goes, by the Fig 4.6 test
+    assert {5, 6} <= m.stage_set and not m.free & m.stage_set  # the leaves stay on the frontier
+    assert sorted(m.kept) == [0, 1, 2] and m.squeezed == len(m.free) == 1

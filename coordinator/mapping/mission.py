@@ -31,6 +31,7 @@ import math
 from collections import Counter
 from typing import Any, Mapping
 
+import networkx as nx
 import numpy as np
 
 from coordinator.coverage.fence import Fence, HalfEdge, fence_subcomplex
@@ -176,6 +177,9 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.final_pockets = int(m.get("final_pockets", 0))
         self.hold_rule = _one_of(m, "hold_rule", ("swarm", "map"))
         self.squeeze = bool(m.get("squeeze", 0))
+        self.gap_first = float(m.get("gap_first", 0.0))
+        self.gap_ratio = float(m.get("gap_ratio", 4.0))
+        self.gap_trips = 0
         self.squeezed = 0
         self.unheld = 0
         self.link_homes: dict[int, dict[int, float]] = {}
@@ -313,6 +317,11 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             return
         _, whole = self._whole(bearings)
         targets = {v for h in sides for v in (h.i, h.j)}
+        if self.gap_first:
+            gap = self._gap_ends(whole, targets)
+            if gap:
+                targets = gap
+                self.gap_trips += 1
         held_again: list[int] = []  # held in this pass after the map's clean-up dropped them
         while True:
             path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
@@ -384,6 +393,32 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
                         self.stage, held_again[0])
         return path
 
+    def _gap_ends(self, whole: Mapping[int, set[int]], targets: set[int]) -> set[int]:
+        """Frontier robots facing another part of the frontier across a gap (``gap_first``).
+
+        Two frontier robots at most ``gap_first`` links apart in the layout of the placement
+        history (:func:`~coordinator.mapping.free_loops.embed_places`, links about 1 long)
+        whose path through the map (kept robots and the stage's) is more than ``gap_ratio``
+        times longer are two fronts that will meet there and close a loop; their sides go
+        first. mapping-simple seeds 1, 2, 5 with ``hold_rule`` "map": the fronts came round
+        both sides of the bottom obstacle and the robots ran out 3.4-3.8 m short, after
+        filling the room's corners, where a missing branch costs no loop.
+        """
+        if not self.free_loops:
+            return set()
+        _, xy = self._layout()
+        pos = {r: xy[(r, self.place.get(r, 0))] for r in targets if (r, self.place.get(r, 0)) in xy}
+        graph = self._graph(whole).subgraph(self._map_robots())
+        out: set[int] = set()
+        ids = sorted(r for r in pos if r in graph)
+        for i, r in enumerate(ids):
+            hops = nx.single_source_shortest_path_length(graph, r)
+            for q in ids[i + 1:]:
+                d = math.dist(pos[r], pos[q])
+                if d <= self.gap_first and hops.get(q, math.inf) > self.gap_ratio * max(d, 1.0):
+                    out |= {r, q}
+        return out
+
     def _squeeze(self, whole: Mapping[int, set[int]]) -> None:
         """Λ ran out with 𝒦 left (``squeeze``): the Fig 4.6 thinning of the final map, run
         on the map and the new frontier with only the branch tips protected, frees the
@@ -429,7 +464,6 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         swarm only through other free robots nearer the frontier: taking the farthest first
         keeps every remaining free robot linked, so it can still follow a chain of robots.
         """
-        import networkx as nx
 
         graph = nx.Graph()
         for a, nb in whole.items():
@@ -714,7 +748,6 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
 
     @staticmethod
     def _graph(whole: Mapping[int, set[int]]) -> Any:
-        import networkx as nx
 
         graph = nx.Graph()
         graph.add_nodes_from(whole)
@@ -768,6 +801,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             "last_resorts": self.last_resorts,
             "unheld": self.unheld,
             "squeezed": self.squeezed,
+            "gap_trips": self.gap_trips,
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

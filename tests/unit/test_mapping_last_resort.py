@@ -64,3 +64,20 @@ def test_squeeze_frees_the_frontier_knot_and_keeps_the_growing_end() -> None:
     assert m.free == {3} or m.free == {4}  # one robot of the band 3-4 goes, by the Fig 4.6 test
     assert {5, 6} <= m.stage_set and not m.free & m.stage_set  # the leaves stay on the frontier
     assert sorted(m.kept) == [0, 1, 2] and m.squeezed == len(m.free) == 1
+
+
+def test_gap_first_picks_the_two_fronts_that_face_each_other_across_a_gap() -> None:
+    cfg = {"mission": {"gap_first": 4.0}, "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+    m = MappingMission(cfg, list(range(10)), np.random.default_rng(0))
+    # a U of ten map robots round an obstacle, one link apart: the ends 0 and 9 stand 2
+    # apart across the gap, 9 links apart along the U; 4 is the middle of the U's bottom
+    u = [(0, 2), (0, 1), (0, 0), (1, -1), (2, -1), (3, -1), (4, 0), (4, 1), (4, 2), (2, 2)]
+    xy = {(r, 0): p for r, p in enumerate(u)}
+    m._layout = lambda: (None, xy)  # the placement history's layout, stubbed
+    m.kept = {r: (1, "gvg") for r in range(10)}
+    m.stage_set = set()
+    whole = {r: {q for q in (r - 1, r + 1) if 0 <= q < 10} for r in range(10)}
+    assert m._gap_ends(whole, {0, 4, 9}) == {0, 9}
+    whole[0].add(9)
+    whole[9].add(0)  # the loop is closed: no gap is left
+    assert m._gap_ends(whole, {0, 4, 9}) == set()

@@ -134,7 +134,14 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     ring round floor), 2, 3; mapping-quick 5 of 10, so it stays off), ``final_pockets`` (0:
     ``pocket_links``; N: the covered floor's pockets of up to N links are filled for the
     finished map's clean-up only, :meth:`_final_free_loops`; mapping-simple seed 3 with
-    ``last_resort`` and 8: β1 = 3, all round the holes).
+    ``last_resort`` and 8: β1 = 3, all round the holes), ``hold_rule`` ("swarm": a free
+    robot is held whenever its leaving would open a loop of the whole swarm, as above;
+    "map": only when the map would also keep it at the close, :func:`~coordinator.mapping.retract.map_needs`:
+    held robots the close thinned at once had stalled the run, cycle after cycle),
+    ``squeeze`` (0; 1: when Λ runs out with 𝒦 left, the frontier's knots are thinned and
+    their robots go on as Λ, :meth:`_squeeze`), ``gap_first`` (0 = off; N: frontier robots
+    at most N layout links apart whose path through the map is over ``gap_ratio``, 4,
+    times longer go first, :meth:`_gap_ends`). Figures of the last three in the README.
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

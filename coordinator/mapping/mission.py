@@ -471,7 +471,6 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         swarm only through other free robots nearer the frontier: taking the farthest first
         keeps every remaining free robot linked, so it can still follow a chain of robots.
         """
-
         graph = nx.Graph()
         for a, nb in whole.items():
             for b in nb:
@@ -755,7 +754,6 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
 
     @staticmethod
     def _graph(whole: Mapping[int, set[int]]) -> Any:
-
         graph = nx.Graph()
         graph.add_nodes_from(whole)
         graph.add_edges_from((a, b) for a, nb in whole.items() for b in nb if b in whole)

@@ -330,6 +330,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
                 targets = gap
                 self.gap_trips += 1
         held_again: list[int] = []  # held in this pass after the map's clean-up dropped them
+        swarm = self._graph(whole) if self.hold_rule == "map" else None  # whole is fixed in this pass
         while True:
             path = self._farthest_path(whole, usable, targets, fence.obstacle_edges)
             if path is None:
@@ -339,7 +340,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
                 continue
             if (not self.rehold and path[0] in self.unholdable) or self._may_leave(path[0], whole):
                 break
-            if self.hold_rule == "map" and not map_needs(self._graph(whole), self._map_robots(), path[0]):
+            if swarm is not None and not map_needs(swarm, self._map_robots(), path[0]):
                 # the close would take it off the map again (dead end or Fig 4.6): holding
                 # it keeps nothing and only keeps it from the frontier
                 self.unheld += 1

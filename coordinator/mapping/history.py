@@ -318,12 +318,13 @@ class PlaceHistoryMixin:
         return self._evidence_cache
 
     def _prune_dead_ends(self, whole: Mapping[int, set[int]], frontier: set[int],
-                         keep: set[int] = frozenset()) -> None:
+                         keep: set[int] = frozenset(), tips: bool = True) -> None:
         """Drop the map's dead ends (:func:`coordinator.mapping.retract.prune_dead_ends`):
-        chains that end at neither a tip (GVG robot on 𝒪) nor the last frontier (nor a
-        robot of ``keep``)."""
+        chains that end at neither a tip (GVG robot on 𝒪; not with ``tips=False``) nor the
+        last frontier (nor a robot of ``keep``)."""
         members = set(self.kept) | set(frontier)
-        self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), members, self.tips | frontier | keep),
+        protected = (self.tips if tips else set()) | frontier | keep
+        self._drop_from_map(set(self.kept) - prune_dead_ends(self._graph(whole), members, protected),
                             "map: robots on dead ends dropped", "dead_ends")
 
     def _drop_from_map(self, dropped: set[int], what: str, kind: str) -> None:

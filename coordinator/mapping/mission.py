@@ -85,6 +85,10 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     ``clean_cycles`` (1: the final map's clean-up, loops round free space and dead ends, at
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
     last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
+    ``final_tips`` ("all": when mapping stops, GVG branches, links and stitches stay;
+    "corners": every chain that hangs off the final map goes unless it ends at a concave
+    corner, §4.2.1 - the rest ran into a wall between two segments of 𝒪, off the medial
+    axis; the run is the same up to that point and β0, β1 stay),
     ``fragile`` (0.9: links longer than this share of the longest link in the layout do
     not count as holding a loop), ``history_every`` (ticks, 5), ``merge_rule`` (0; 1: a
     map robot does not go, nor a free robot leave, when that merges loops round different
@@ -152,6 +156,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.min_refs = int(m.get("min_refs", 2))
         self.order = _one_of(m, "order", ("farthest", "nearest"))
         self.tip_rule = _one_of(m, "tips", ("all", "corners"))
+        self.final_tip_rule = _one_of(m, "final_tips", ("all", "corners"))
         self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal"))
         self.max_failures = int(m.get("max_failures", 3))
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
@@ -215,6 +220,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self._evidence_cache: tuple[dict, Any, list[int]] | None = None
         self.g_all: dict[int, float] = {}
         self.tips: set[int] = set()
+        self.corner_tips: set[int] = set()  # GVG robots on 𝒪 at or next to a concave corner
         self.stage = 1
         self.stage_set: set[int] | None = None  # None: the first cycle uses every robot
         self.old_frontier_edges: set[frozenset[int]] = set()
@@ -663,7 +669,8 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         for r in joins:
             self.kept.setdefault(r, (cycle, "link"))
         self.g_all.update({r: float(x) for r, x in res.gvg.wavefront.g.items()})
-        self.tips |= self._tips(res.gvg, adj)
+        self.tips |= self._tips(res.gvg, adj, self.tip_rule)
+        self.corner_tips |= self._tips(res.gvg, adj, "corners")
         leftover = {r for r in self.free if r not in adj}
         free = (set(res.free) | leftover) - joins
         if self.retract:
@@ -725,12 +732,8 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
                 self._drop_from_map(set(self.kept) - thin, "final map thinned", "thinned")
             if self.free_loops:
                 self._final_free_loops(whole)
-            if self.prune and self.trim_frontier:
-                # mapping has stopped: the last frontier is no growing end any more, so
-                # chains of 𝒦 robots that hang off the map go (GVG branches stay)
-                self._prune_dead_ends(whole, set(), {r for r, (_, role) in self.kept.items() if role != "frontier"})
-            elif self.prune:
-                self._prune_dead_ends(whole, set(res.frontier))
+            if self.prune:
+                self._final_prune(whole, set(res.frontier))
             self.final = True
             self.done = True
             self._goto_phase("final")
@@ -739,7 +742,29 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
         out.publish["apgvg"] = self._apgvg_blob()
 
-    def _tips(self, gvg: Any, adj: Mapping[int, set[int]]) -> set[int]:
+    def _final_prune(self, whole: Mapping[int, set[int]], frontier: set[int]) -> None:
+        """The last dead-end prune, when mapping has stopped (``trim_frontier``, ``final_tips``)."""
+        if self.final_tip_rule == "corners":
+            # every chain that hangs off the map goes unless it ends at a concave corner,
+            # where the true GVG meets the walls. A branch to anywhere else ran into a wall
+            # at a gap between two segments of 𝒪 (or is a 𝒦, join or stitch chain that
+            # joins nothing): off the medial axis. Removing a robot with one map neighbour
+            # is a collapse, so β0 and β1 stay; the run up to here is that of "all". The
+            # Fig 4.6 thinning goes first with only the corner tips protected: a knot of
+            # wall robots at a spur's end is no dead end until it is thinned.
+            if self.retract:
+                thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.corner_tips)
+                self._drop_from_map(set(self.kept) - thin, "final map thinned to the corners", "thinned")
+            self._prune_dead_ends(whole, set(), self.corner_tips, tips=False)
+        elif self.trim_frontier:
+            # the last frontier is no growing end any more, so chains of 𝒦 robots that
+            # hang off the map go (GVG branches stay)
+            self._prune_dead_ends(whole, set(), {r for r, (_, role) in self.kept.items() if role != "frontier"})
+        else:
+            self._prune_dead_ends(whole, frontier)
+
+    @staticmethod
+    def _tips(gvg: Any, adj: Mapping[int, set[int]], rule: str) -> set[int]:
         """GVG robots on 𝒪 (g = 0) that end a branch of the map.
 
         ``tips = "corners"``: only those at or next to a concave corner of §4.2.1, where a
@@ -748,7 +773,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         to that spot runs into the wall, off the medial axis. ``"all"``: every one.
         """
         on_wall = {r for r in gvg.vertices if gvg.wavefront.g.get(r) == 0.0}
-        if self.tip_rule == "all":
+        if rule == "all":
             return on_wall
         corners = set(gvg.corners)
         return {r for r in on_wall if r in corners or corners & set(adj.get(r, ()))}

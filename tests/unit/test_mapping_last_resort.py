@@ -81,3 +81,32 @@ def test_gap_first_picks_the_two_fronts_that_face_each_other_across_a_gap() -> N
     whole[0].add(9)
     whole[9].add(0)  # the loop is closed: no gap is left
     assert m._gap_ends(whole, {0, 4, 9}) == set()
+
+
+def test_final_tips_corners_drops_the_spur_to_a_flat_wall_and_keeps_the_corner_branch() -> None:
+    cfg = {"mission": {"final_tips": "corners"}, "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+    m = MappingMission(cfg, list(range(9)), np.random.default_rng(0))
+    # a loop 0-1-2-3 (round an obstacle); branch 3-4-5 ends at a concave corner (tip 5),
+    # spur 1-6-7 runs into a flat wall (tip 7, a GVG robot on 𝒪 but at no corner), and a
+    # stitch 8 hangs off 2
+    m.kept = {r: (1, "gvg") for r in range(8)} | {8: (1, "stitch")}
+    m.tips, m.corner_tips = {5, 7}, {5}
+    whole = {0: {1, 3}, 1: {0, 2, 6}, 2: {1, 3, 8}, 3: {0, 2, 4}, 4: {3, 5}, 5: {4}, 6: {1, 7}, 7: {6}, 8: {2}}
+    m._final_prune(whole, set())
+    assert sorted(m.kept) == [0, 1, 2, 3, 4, 5]
+    assert m.map_drops["dead_ends"] == 3 and {6, 7, 8} <= m.free
+    # a knot at the spur's end: wall robots 6, 7, 9 in a filled triangle hang off 1; none
+    # is a dead end until the Fig 4.6 thinning has taken one of them
+    m.kept = {r: (1, "gvg") for r in range(10) if r != 8}
+    m.free, m.map_drops["dead_ends"], m.map_drops["thinned"] = set(), 0, 0
+    m.tips = {5, 6, 7, 9}
+    knot = {**whole, 6: {1, 7, 9}, 7: {6, 9}, 9: {6, 7}, 2: {1, 3}}
+    del knot[8]
+    m._final_prune(knot, set())
+    assert sorted(m.kept) == [0, 1, 2, 3, 4, 5], m.kept
+    assert m.map_drops["thinned"] >= 1 and m.map_drops["thinned"] + m.map_drops["dead_ends"] == 3
+    # with the default, every GVG branch and the stitch stay
+    d = MappingMission({**cfg, "mission": {}}, list(range(9)), np.random.default_rng(0))
+    d.kept, d.tips, d.corner_tips = dict(m.kept) | {6: (1, "gvg"), 7: (1, "gvg"), 8: (1, "stitch")}, {5, 7}, {5}
+    d._final_prune(whole, set())
+    assert sorted(d.kept) == list(range(9))

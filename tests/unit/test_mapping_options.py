@@ -30,10 +30,8 @@ def test_tips_at_corners_only_drop_wall_robots_away_from_a_corner() -> None:
     gvg = SimpleNamespace(vertices=frozenset({1, 2, 3, 4}), corners=frozenset({9}),
                           wavefront=SimpleNamespace(g={1: 0.0, 2: 0.0, 3: 0.0, 4: 1.0}))
     adj = {1: {9, 4}, 2: {4}, 3: {2}, 4: {1, 2}}
-    probe = _probe()
-    assert MappingMission._tips(probe, gvg, adj) == {1, 2, 3}
-    probe.tip_rule = "corners"
-    assert MappingMission._tips(probe, gvg, adj) == {1}
+    assert MappingMission._tips(gvg, adj, "all") == {1, 2, 3}
+    assert MappingMission._tips(gvg, adj, "corners") == {1}
 
 
 def test_a_bad_choice_names_the_field_and_the_choices() -> None:

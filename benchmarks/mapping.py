@@ -87,11 +87,13 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     beta0 = nx.number_connected_components(graph) if kept else 0
     beta1 = z2_beta1(set(graph), [frozenset(e) for e in graph.edges()], tri) if kept else 0
     axis = medial_axis_samples(poly)
-    far = max((float(np.min(np.hypot(*(axis - xy[r]).T))) for r in kept), default=0.0)
+    dist = [float(np.min(np.hypot(*(axis - xy[r]).T))) for r in kept]
+    far = max(dist, default=0.0)
     from world_server.truth.holes import hole_loops, hole_points
 
     loops = hole_loops(hole_points(world_map), {r: tuple(xy[r]) for r in graph}, graph.edges())
-    return {"beta0": beta0, "beta1": beta1, "hole_loops": loops, "max_axis_dist": far / r_v}
+    return {"beta0": beta0, "beta1": beta1, "hole_loops": loops, "max_axis_dist": far / r_v,
+            "beyond_r_v": sum(1 for d in dist if d > r_v)}
 
 
 def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0,
@@ -154,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
               "dropped thin/loops/ends", "β0", "β1", "β1 round holes",
-              "axis/r_v", "done", "ticks", "wall s", "link repairs", "dissertation")
+              "axis/r_v", "kept beyond r_v", "done", "ticks", "wall s", "link repairs", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
         if args.only and args.only != (ov.get("map.name") or name):
@@ -163,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
             r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress, not args.no_codec)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
-                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["done"],
+                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["beyond_r_v"], r["done"],
                 r["ticks"], f"{r['wall_s']:.0f}", r["repairs"], DISSERTATION.get(name, "-") if not ov else "-")))
             sys.stdout.flush()
     return 0

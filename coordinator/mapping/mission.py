@@ -85,10 +85,11 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     ``clean_cycles`` (1: the final map's clean-up, loops round free space and dead ends, at
     every cycle close too, 𝒦^{i+1} held), ``trim_frontier`` (1: when mapping stops, the
     last frontier's robots that hang off the map as dead ends go; 0: 𝒦 stays whole),
-    ``final_tips`` ("all": when mapping stops, GVG branches, links and stitches stay;
-    "corners": every chain that hangs off the final map goes unless it ends at a concave
-    corner, §4.2.1 - the rest ran into a wall between two segments of 𝒪, off the medial
-    axis; the run is the same up to that point and β0, β1 stay),
+    ``final_tips`` ("corners": when mapping stops, the map is thinned by Fig 4.6 and every
+    chain that hangs off it goes unless it ends at a concave corner, §4.2.1 - the rest ran
+    into a wall between two segments of 𝒪, off the medial axis, or joins nothing; "all":
+    GVG branches, links and stitches stay, the rule before. The run is the same up to that
+    point and β0, β1 stay; mapping-simple seeds 1-5 keep 2-6 robots fewer),
     ``fragile`` (0.9: links longer than this share of the longest link in the layout do
     not count as holding a loop), ``history_every`` (ticks, 5), ``merge_rule`` (0; 1: a
     map robot does not go, nor a free robot leave, when that merges loops round different
@@ -156,7 +157,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.min_refs = int(m.get("min_refs", 2))
         self.order = _one_of(m, "order", ("farthest", "nearest"))
         self.tip_rule = _one_of(m, "tips", ("all", "corners"))
-        self.final_tip_rule = _one_of(m, "final_tips", ("all", "corners"))
+        self.final_tip_rule = _one_of(m, "final_tips", ("corners", "all"))
         self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal"))
         self.max_failures = int(m.get("max_failures", 3))
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes

@@ -105,8 +105,8 @@ def test_final_tips_corners_drops_the_spur_to_a_flat_wall_and_keeps_the_corner_b
     m._final_prune(knot, set())
     assert sorted(m.kept) == [0, 1, 2, 3, 4, 5], m.kept
     assert m.map_drops["thinned"] >= 1 and m.map_drops["thinned"] + m.map_drops["dead_ends"] == 3
-    # with the default, every GVG branch and the stitch stay
-    d = MappingMission({**cfg, "mission": {}}, list(range(9)), np.random.default_rng(0))
+    # with "all" (the rule before), every GVG branch and the stitch stay
+    d = MappingMission({**cfg, "mission": {"final_tips": "all"}}, list(range(9)), np.random.default_rng(0))
     d.kept, d.tips, d.corner_tips = dict(m.kept) | {6: (1, "gvg"), 7: (1, "gvg"), 8: (1, "stitch")}, {5, 7}, {5}
     d._final_prune(whole, set())
     assert sorted(d.kept) == list(range(9))

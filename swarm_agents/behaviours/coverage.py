@@ -46,7 +46,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from swarm_agents.behaviours.base import Action, Behaviour
-from swarm_agents.controllers.obstacle_slide import obstacle_directions, sector_centres, slide_velocity
+from swarm_agents.controllers.obstacle_slide import obstacle_sectors, sector_centres, slide_velocity
 from swarm_agents.controllers.visual_homing import homing_velocity, rms_bearing_error
 from swarm_msgs import SensorFrame, Task
 
@@ -172,13 +172,13 @@ class CoverageBehaviour(Behaviour):
             self._filt = {}
             return Action(status="depot", info=self._info())
         bearings = self._filter(frame)
-        contacts = obstacle_directions(frame.touch, [b for _, b in frame.neighbours])
+        sectors = obstacle_sectors(frame.touch, [b for _, b in frame.neighbours])
+        centres = sector_centres(len(frame.touch)) if frame.touch else ()
+        contacts = [centres[k] for k in sectors]
         if frame.touch:
-            centres = sector_centres(len(frame.touch))
             mask = 0
-            for k, c in enumerate(centres):
-                if any(abs(math.remainder(c - d, 2 * math.pi)) < 1e-9 for d in contacts):
-                    mask |= 1 << k
+            for k in sectors:
+                mask |= 1 << k
             self.touch_hist.append(mask)
             del self.touch_hist[:-20]
         task = self.task

@@ -21,15 +21,21 @@ Touch sectors follow the sensing contract: sector k covers local bearings
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Iterable, Sequence
 
-__all__ = ["sector_centres", "obstacle_directions", "slide_velocity"]
+__all__ = ["sector_centres", "obstacle_sectors", "obstacle_directions", "slide_velocity"]
 
 
-def sector_centres(n_touch: int) -> list[float]:
-    """Centre bearing (rad, own frame) of each of the ``n_touch`` touch sectors."""
-    return [-math.pi + 2.0 * math.pi * (k + 0.5) / n_touch for k in range(n_touch)]
+@functools.lru_cache(maxsize=16)
+def sector_centres(n_touch: int) -> tuple[float, ...]:
+    """Centre bearing (rad, own frame) of each of the ``n_touch`` touch sectors.
+
+    Cached: every robot asks for them at every tick (a fifth of an agent's step on a
+    270-robot map before).
+    """
+    return tuple(-math.pi + 2.0 * math.pi * (k + 0.5) / n_touch for k in range(n_touch))
 
 
 def obstacle_directions(
@@ -43,6 +49,20 @@ def obstacle_directions(
     contact with that robot, not with an obstacle (dissertation §3.3.1, case i: "there are
     no robots visible in the direction of the activated touch sensor").
     """
+    centres = sector_centres(len(touch)) if touch else ()
+    return [centres[k] for k in obstacle_sectors(touch, neighbour_bearings, exclude_robots)]
+
+
+def obstacle_sectors(
+    touch: Sequence[bool],
+    neighbour_bearings: Iterable[float] = (),
+    exclude_robots: bool = True,
+) -> list[int]:
+    """Indices of the touch sectors :func:`obstacle_directions` takes as obstacle contacts.
+
+    >>> obstacle_sectors([True, False, True, False], [math.pi / 2 + 0.1])
+    [0]
+    """
     n = len(touch)
     if n == 0:
         return []
@@ -52,8 +72,7 @@ def obstacle_directions(
         for b in neighbour_bearings:
             k = int(math.floor((math.remainder(b, 2 * math.pi) + math.pi) / width)) % n
             seen[k] = 1
-    centres = sector_centres(n)
-    return [centres[k] for k in range(n) if touch[k] and not seen[k]]
+    return [k for k in range(n) if touch[k] and not seen[k]]
 
 
 def slide_velocity(v: tuple[float, float], contacts: Sequence[float], max_iter: int = 20) -> tuple[float, float]:

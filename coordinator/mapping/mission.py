@@ -753,10 +753,13 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             # is a collapse, so β0 and β1 stay; the run up to here is that of "all". The
             # Fig 4.6 thinning goes first with only the corner tips protected: a knot of
             # wall robots at a spur's end is no dead end until it is thinned.
+            keep = set(self.corner_tips)
+            if not self.trim_frontier:  # 𝒦 stays whole
+                keep |= {r for r, (_, role) in self.kept.items() if role == "frontier"}
             if self.retract:
-                thin = thin_map(self._graph(whole), set(self.kept), self.g_all, self.corner_tips)
+                thin = thin_map(self._graph(whole), set(self.kept), self.g_all, keep)
                 self._drop_from_map(set(self.kept) - thin, "final map thinned to the corners", "thinned")
-            self._prune_dead_ends(whole, set(), self.corner_tips, tips=False)
+            self._prune_dead_ends(whole, set(), keep, tips=False)
         elif self.trim_frontier:
             # the last frontier is no growing end any more, so chains of 𝒦 robots that
             # hang off the map go (GVG branches stay)

@@ -32,8 +32,8 @@ __all__ = ["sector_centres", "obstacle_sectors", "obstacle_directions", "slide_v
 def sector_centres(n_touch: int) -> tuple[float, ...]:
     """Centre bearing (rad, own frame) of each of the ``n_touch`` touch sectors.
 
-    Cached: every robot asks for them at every tick (a fifth of an agent's step on a
-    270-robot map before).
+    Cached: every robot asks for them at every tick (about a sixth of an agent's step on
+    a 270-robot map before).
     """
     return tuple(-math.pi + 2.0 * math.pi * (k + 0.5) / n_touch for k in range(n_touch))
 

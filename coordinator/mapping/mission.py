@@ -6,7 +6,8 @@ run until the depot is empty (or nothing is left to cover). Each cycle then clos
 (:func:`coordinator.mapping.stage.close_stage`): APGVG, new frontier 𝒦, stitch 𝒮, and the
 free robots Λ. In every later cycle the complex is built from the stage's robots only —
 𝒦^i and the robots deployed since — and the sides of 𝒦^i facing back are not frontier.
-One free robot at a time is brought to the frontier:
+One free robot at a time is brought to the frontier (``trips`` > 1: several at once,
+:mod:`coordinator.mapping.trips`):
 
 1. the free robot ``t`` farthest from the frontier (Dijkstra through the 1-skeleton of the
    whole swarm, §3.3.2, cost w_O on 𝒪) goes first, along its shortest path to a frontier
@@ -36,7 +37,7 @@ import numpy as np
 
 from coordinator.coverage.fence import Fence, HalfEdge, fence_subcomplex
 from coordinator.coverage.mission import CoverageMission
-from coordinator.coverage.placement import apex_offset, apex_placement
+from coordinator.coverage.placement import apex_offset
 from coordinator.coverage.planner import oriented
 from coordinator.mapping.corners import GAMMA
 from coordinator.mapping.export import apgvg_graph, to_json
@@ -46,8 +47,8 @@ from coordinator.mapping.repair import LinkRepairMixin
 from coordinator.mapping.retract import map_needs, release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
+from coordinator.mapping.trips import TripsMixin
 from coordinator.mission import MissionOutput
-from swarm_agents.controllers.frame_alignment import heading_offset, rotate_bearing
 
 __all__ = ["MappingMission"]
 
@@ -62,7 +63,7 @@ def _one_of(m: Mapping[str, Any], key: str, choices: tuple[str, ...]) -> str:
     return value
 
 
-class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
+class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     """Coordinator of the mapping mission (dissertation §4.2, Algorithm 6).
 
     ``config["mission"]`` parameters, besides those of :class:`CoverageMission`: ``gamma``
@@ -72,7 +73,9 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     cycle closes),
     ``home_tol`` (rad, 0.1: a test-driven frontier robot that lost one of its old
     neighbours, or whose bearings to them are off by more (RMS), homes back onto them), ``max_failures`` (failed trips before a free robot is given
-    up, 3), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
+    up, 3), ``trips`` (1: free robots travel one at a time, as in the dissertation; k: up
+    to k at once, their frontier robots more than ``trip_gap``, 2, links apart,
+    :mod:`coordinator.mapping.trips`), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
     keeps the swarm complex's β0 and β1, and the finished map is thinned by the Fig 4.6
     test, :mod:`coordinator.mapping.retract`; 0: Λ exactly as Algorithm 6 computes it),
     ``thin_cycles`` (1: that thinning also at every cycle close), ``prune`` (1: the final
@@ -160,6 +163,8 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.final_tip_rule = _one_of(m, "final_tips", ("corners", "all"))
         self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal"))
         self.max_failures = int(m.get("max_failures", 3))
+        self.parallel = max(1, int(m.get("trips", 1)))
+        self.trip_gap = int(m.get("trip_gap", 2))
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
         self.close_test_dist = float(m.get("close_test_dist", 0.5))
         self.close_tested: set[tuple[int, int, int]] = set()  # sides whose test is over
@@ -234,7 +239,7 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         self.deployments = 0
         self.follows = 0
         self.history: list[dict[str, Any]] = []
-        self.trip: dict[str, Any] | None = None
+        self.trips: list[dict[str, Any]] = []  # the trips under way (coordinator.mapping.trips)
         self.final = False
         self.last_edges: list[list[int]] = []
 
@@ -374,18 +379,10 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
             logger.info("no free robot can reach the frontier: closing cycle %d", self.stage)
             self._close(tick, out)
             return
-        t, v = path[0], path[-1]
-        side = min((h for h in sides if v in (h.i, h.j)), key=lambda h: (abs(oriented(h, v)[1]) + abs(oriented(h, v)[2]), h.key))
-        w = oriented(side, v)[0]
-        self.trip = {"robot": t, "v": v, "w": w, "side": side}
-        self.unholdable.discard(t)  # it leaves for a new place
-        if len(path) > 2:
-            chain = tuple(((r, 0.0),) for r in path[1:])
-            out.tasks.append(self._task(t, "follow", waypoints=chain, ids=(v, w), min_refs=float(self.min_refs)))
-            self.follows += 1
-            self._goto_phase("travelling")
-            return
-        self._visit(tick, out, bearings, adj)
+        paths = [path]
+        if self.parallel > 1:
+            paths = self._more_trips(whole, usable, targets, fence.obstacle_edges, path)
+        self._start_trips(tick, out, paths, sides, bearings, adj)
 
     def _last_resort(self, held_again: list[int], whole: Mapping[int, set[int]], targets: set[int],
                      obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -495,75 +492,6 @@ class MappingMission(LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
         else:
             start = max(reach, key=lambda r: (dist[r], -r))
         return list(reversed(paths[start]))
-
-    def _visit(self, tick: int, out: MissionOutput, bearings: Mapping[int, Mapping[int, float]],
-               adj: Mapping[int, set[int]]) -> None:
-        """Send the trip's robot to the new location of the trip's frontier side."""
-        assert self.trip is not None
-        t, v, w, side = self.trip["robot"], self.trip["v"], self.trip["w"], self.trip["side"]
-        _, tv, tw = oriented(side, v)
-        extra = (set(adj.get(v, ())) | set(adj.get(w, ()))) - {t, v, w}
-        try:
-            pl = apex_placement(v, w, tv, tw, bearings, extra=extra)
-        except ValueError as exc:
-            logger.info("side %s has no placement (%s): marked", side.key, exc)
-            self.marks.add(side.key)
-            self._goto_phase("settle")
-            return
-        off = heading_offset(bearings[t][v], bearings[v][t])  # φ_v − φ_t
-        desired = {r: rotate_bearing(b, off) for r, b in pl.desired.items()}
-        desired[v] = rotate_bearing(pl.desired_old, off)
-        out.tasks.append(self._task(t, "goto", waypoints=(tuple(sorted(desired.items())),)))
-        self._goto_phase("visiting")
-
-    def _phase_travelling(self, tick: int, out: MissionOutput) -> None:
-        if self._busy():
-            return
-        assert self.trip is not None
-        t = self.trip["robot"]
-        o = self.obs.get(t)
-        if o is None or o.status != "arrived":
-            self.failures[t] += 1
-            logger.info("trip of robot %d failed (%d)", t, self.failures[t])
-            self.trip = None
-        self._goto_phase("settle")
-
-    def _phase_settle(self, tick: int, out: MissionOutput) -> None:
-        if (self.repair_links and self.stage > 1 and self.trip is None and not self._busy()
-                and tick - self.phase_tick >= self.settle_ticks and self._repair_links(out)):
-            self._goto_phase("repairing")
-            return
-        if self.trip is not None and self.stage > 1 and not self._busy() and tick - self.phase_tick >= self.settle_ticks:
-            bearings = self._bearings()
-            t, v, w = self.trip["robot"], self.trip["v"], self.trip["w"]
-            # the placement needs v's bearing to its partner w too (mapping-quick seed 1:
-            # v lost sight of w while t travelled, and the placement raised KeyError)
-            if v in bearings.get(t, {}) and t in bearings.get(v, {}) and w in bearings.get(v, {}):
-                _, adj = self._complex(bearings)
-                self._visit(tick, out, bearings, adj)
-                return
-            self.trip = None
-        super()._phase_settle(tick, out)
-
-    def _phase_visiting(self, tick: int, out: MissionOutput) -> None:
-        if self._busy():
-            return
-        assert self.trip is not None
-        t, v, w, side = self.trip["robot"], self.trip["v"], self.trip["w"], self.trip["side"]
-        self.trip = None
-        o = self.obs.get(t)
-        if o is not None and o.status == "stuck" and o.info.get("blocked", 0.0) > 0.0:
-            self.marks.add(side.key)
-            self.failures[t] += 1
-            self._goto_phase("settle")
-            return
-        assert self.stage_set is not None
-        self.stage_set.add(t)
-        self.free.discard(t)
-        self.deployments += 1
-        if self.do_scale:
-            out.tasks.append(self._task(t, "scale", ids=(v, w)))
-        self._goto_phase("settle")
 
     def _phase_final(self, tick: int, out: MissionOutput) -> None:
         self.done = True

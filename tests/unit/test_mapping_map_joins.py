@@ -113,14 +113,14 @@ def test_a_trip_whose_frontier_robot_lost_its_partner_is_dropped():
     m = mission()
     m.stage, m.phase, m.phase_tick = 2, "settle", 0
     m.deployed = {0, 1, 2}
-    m.trip = {"robot": 0, "v": 1, "w": 2, "side": _side(1, 2)}
+    m.trips = [{"robot": 0, "v": 1, "w": 2, "side": _side(1, 2), "direct": False}]
     # t and v see each other, but v no longer sees its partner w
     m.obs = {0: _obs(0, {1: 0.0}), 1: _obs(1, {0: math.pi}), 2: _obs(2, {})}
     planned = []
     m._plan = lambda tick, out: planned.append(tick)  # type: ignore[method-assign]
     out = type("Out", (), {"tasks": []})()
     m._phase_settle(m.settle_ticks + 1, out)
-    assert m.trip is None and out.tasks == [] and planned == [m.settle_ticks + 1]
+    assert m.trips == [] and out.tasks == [] and planned == [m.settle_ticks + 1]
 
 
 def test_a_side_blocked_at_one_end_whose_other_end_never_drove_is_marked_at_the_close():

@@ -9,6 +9,7 @@ algorithms of :mod:`~coordinator.mapping.corners`, :mod:`~coordinator.mapping.se
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -19,7 +20,7 @@ from coordinator.mapping.redundant import remove_redundant_vertices
 from coordinator.mapping.segmentation import obstacle_graph, segment_obstacles
 from coordinator.mapping.wavefront import Wavefront, compute_gvg
 
-__all__ = ["StageGVG", "compute_apgvg"]
+__all__ = ["StageGVG", "carry_labels", "compute_apgvg"]
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,28 @@ class StageGVG:
     wavefront: Wavefront
 
 
+def carry_labels(seeds: Mapping[Hashable, tuple[float, int]],
+                 segments: Sequence[Collection[Hashable]]) -> dict[Hashable, tuple[float, int]]:
+    """The earlier stage's ``(g, label)`` of robots of 𝒦^i in this stage's labels.
+
+    A wall that runs on past 𝒦^i is one segment in each stage, under two numbers. An old
+    label takes the number of the new segment that holds one of its wall robots (g = 0 in
+    both stages; the smallest such robot decides); an old label none of whose wall robots is
+    on this stage's 𝒪 is a wall the stage does not see, and gets a number past the stage's
+    own (``len(segments) + label``). Unreached robots (g = ∞) carry nothing.
+
+    >>> carry_labels({"a": (0.0, 0), "b": (1.0, 0), "c": (2.0, 1)}, [{"x"}, {"a", "y"}])
+    {'a': (0.0, 1), 'b': (1.0, 1), 'c': (2.0, 3)}
+    """
+    where = {v: k for k, segment in enumerate(segments) for v in segment}  # the later label wins, as in Algorithm 5
+    same: dict[int, int] = {}
+    for v, (g0, k) in sorted(seeds.items(), key=lambda item: repr(item[0])):
+        if g0 == 0.0 and v in where:
+            same.setdefault(k, where[v])
+    sigma = len(segments)
+    return {v: (float(g0), same.get(k, sigma + k)) for v, (g0, k) in seeds.items() if math.isfinite(g0) and k >= 0}
+
+
 def compute_apgvg(
     graph: nx.Graph,
     obstacle_edges: Iterable[Collection[Hashable]],
@@ -58,6 +81,7 @@ def compute_apgvg(
     gamma: float = GAMMA,
     frontier: Collection[Hashable] = (),
     protected: Collection[Hashable] = (),
+    seeds: Mapping[Hashable, tuple[float, int]] | None = None,
 ) -> StageGVG:
     """APGVG of one stage.
 
@@ -84,6 +108,10 @@ def compute_apgvg(
         its end.
     protected : Collection[Hashable]
         Further robots the post-check must not drop.
+    seeds : Mapping[Hashable, tuple[float, int]], optional
+        ``(g, label)`` of 𝒦^i's robots from the stage before (labels in that stage's
+        numbering, :func:`carry_labels`): the wavefront starts from them too, so the walls
+        behind 𝒦^i count. Default: none, the dissertation's stage.
 
     Returns
     -------
@@ -103,7 +131,7 @@ def compute_apgvg(
     obstacle = obstacle.subgraph(v for v in obstacle if v in graph).copy()
     corners = concave_corners(bearings, list(obstacle.edges()), touch=touch, gamma=gamma) if bearings else set()
     segments = segment_obstacles(obstacle, corners)
-    wave = compute_gvg(graph, segments)
+    wave = compute_gvg(graph, segments, carry_labels(seeds, segments) if seeds else None)
     tri = None if triangles is None else [tuple(t) for t in triangles]
     anchors = set(frontier)
     ends = {

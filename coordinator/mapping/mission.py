@@ -75,7 +75,10 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     neighbours, or whose bearings to them are off by more (RMS), homes back onto them), ``max_failures`` (failed trips before a free robot is given
     up, 3), ``trips`` (1: free robots travel one at a time, as in the dissertation; k: up
     to k at once, their frontier robots more than ``trip_gap``, 2, links apart,
-    :mod:`coordinator.mapping.trips`), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
+    :mod:`coordinator.mapping.trips`), ``seed_wave`` (0; 1: a cycle's wavefront also starts
+    from the last frontier's robots with their distances and labels of the cycle before,
+    :func:`~coordinator.mapping.apgvg.carry_labels`, so walls behind 𝒦^i count; the
+    dissertation's cycles see their own walls only), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
     keeps the swarm complex's β0 and β1, and the finished map is thinned by the Fig 4.6
     test, :mod:`coordinator.mapping.retract`; 0: Λ exactly as Algorithm 6 computes it),
     ``thin_cycles`` (1: that thinning also at every cycle close), ``prune`` (1: the final
@@ -165,6 +168,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.max_failures = int(m.get("max_failures", 3))
         self.parallel = max(1, int(m.get("trips", 1)))
         self.trip_gap = int(m.get("trip_gap", 2))
+        self.seed_wave = bool(m.get("seed_wave", 0))
+        self.wave_prev: dict[int, tuple[float, int]] = {}  # 𝒦's (g, label) at the last close
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
         self.close_test_dist = float(m.get("close_test_dist", 0.5))
         self.close_tested: set[tuple[int, int, int]] = set()  # sides whose test is over
@@ -584,7 +589,10 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         _, whole = self._whole(bearings)
         res = close_stage(adj, R.triangles(), bearings, fence.obstacle_edges, sides,
                           self.old_frontier_edges, set(self.kept) | set(self.apgvg_prev), self.touch,
-                          self.n_touch, self.gamma, context_adj=whole, minimal_stitch=self.stitch_rule == "minimal")
+                          self.n_touch, self.gamma, context_adj=whole, minimal_stitch=self.stitch_rule == "minimal",
+                          seeds=self.wave_prev if self.seed_wave else None)
+        wave = res.gvg.wavefront
+        self.wave_prev = {r: (wave.g[r], wave.label[r]) for r in res.frontier if r in wave.g}
         cycle = self.stage
         for r in res.gvg.vertices:
             self.kept.setdefault(r, (cycle, "gvg"))

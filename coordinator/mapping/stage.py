@@ -101,6 +101,7 @@ def close_stage(
     gamma: float = GAMMA,
     context_adj: Mapping[int, Collection[int]] | None = None,
     minimal_stitch: bool = False,
+    seeds: Mapping[int, tuple[float, int]] | None = None,
 ) -> StageClose:
     """APGVG^{i+1}, 𝒦^{i+1}, 𝒮^i and Λ^{i+1} of one cycle (Algorithm 6, lines 3–6).
 
@@ -130,6 +131,9 @@ def close_stage(
         Corner threshold of §4.2.1.
     minimal_stitch : bool
         𝒮^i as the least joins (``minimal`` of :func:`~coordinator.mapping.stitching.stitch`).
+    seeds : Mapping[int, tuple[float, int]], optional
+        ``(g, label)`` of 𝒦^i's robots in the cycle before, for the wavefront
+        (:func:`~coordinator.mapping.apgvg.compute_apgvg`).
 
     Returns
     -------
@@ -152,6 +156,7 @@ def close_stage(
         touch=touch,
         gamma=gamma,
         frontier=set(frontier) | set(old_graph.nodes),
+        seeds={r: s for r, s in (seeds or {}).items() if r in adj},
     )
     context = graph.copy()
     for a, nb in (context_adj or {}).items():

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Collection, Hashable, Sequence
+from collections.abc import Collection, Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import networkx as nx
@@ -52,7 +52,8 @@ def _key(v: Hashable) -> tuple[str, str]:
     return ("", f"{v:020d}") if isinstance(v, int) else (type(v).__name__, repr(v))
 
 
-def compute_gvg(graph: nx.Graph, segments: Sequence[Collection[Hashable]]) -> Wavefront:
+def compute_gvg(graph: nx.Graph, segments: Sequence[Collection[Hashable]],
+                seeds: Mapping[Hashable, tuple[float, int]] | None = None) -> Wavefront:
     """Algorithm 5, ComputeGVG(𝒢_rv, {𝒪_α}).
 
     Parameters
@@ -62,6 +63,12 @@ def compute_gvg(graph: nx.Graph, segments: Sequence[Collection[Hashable]]) -> Wa
     segments : Sequence[Collection[Hashable]]
         V(𝒪_1), …, V(𝒪_σ). A robot listed in two segments gets the later label, as in
         lines 5–10 of Algorithm 5. Robots not in ``graph`` are ignored.
+    seeds : Mapping[Hashable, tuple[float, int]], optional
+        Robots that start with a known distance and label ``(g, label)`` instead of
+        ``(∞, −1)``, unless a segment gives them less: the wavefront of an earlier stage
+        carried on (the ``seed_wave`` option of the mapping mission,
+        :func:`coordinator.mapping.apgvg.carry_labels`). Not in the dissertation, whose
+        stages each start from their own walls only.
 
     Returns
     -------
@@ -80,6 +87,13 @@ def compute_gvg(graph: nx.Graph, segments: Sequence[Collection[Hashable]]) -> Wa
     >>> walls = [{(x, 0) for x in range(6)}, {(x, 4) for x in range(6)}]
     >>> sorted(compute_gvg(G, walls).vertices) == [(x, 2) for x in range(6)]
     True
+
+    Only the bottom wall is seen, but row 4 is known to lie on another wall (g = 0, label 1):
+    the same middle row.
+
+    >>> seeds = {(x, 4): (0.0, 1) for x in range(6)}
+    >>> sorted(compute_gvg(G, walls[:1], seeds).vertices) == [(x, 2) for x in range(6)]
+    True
     """
     g: dict[Hashable, float] = {v: math.inf for v in graph}
     label: dict[Hashable, int] = {v: NO_LABEL for v in graph}
@@ -88,9 +102,12 @@ def compute_gvg(graph: nx.Graph, segments: Sequence[Collection[Hashable]]) -> Wa
             if v in g:
                 g[v] = 0.0
                 label[v] = k
+    for v, (g0, k) in (seeds or {}).items():
+        if v in g and g0 < g[v]:
+            g[v], label[v] = float(g0), int(k)
     rank = {v: n for n, v in enumerate(sorted(graph, key=_key))}
     heap: list[tuple[float, int, int, Hashable]] = [
-        (0.0, label[v], rank[v], v) for v in graph if g[v] == 0.0
+        (g[v], label[v], rank[v], v) for v in graph if g[v] < math.inf
     ]
     heapq.heapify(heap)
     expanded: set[Hashable] = set()

@@ -128,6 +128,7 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
         "cycles": summary["apgvg_cycles"], "deployments": summary["deployments"],
         "kept": len(summary["kept"]), "done": summary["done"], "ticks": run.world.tick, "wall_s": wall,
         "repairs": summary.get("link_repairs", 0),
+        "batches": " ".join(f"{k}:{v}" for k, v in summary.get("trip_batches", {}).items()) or "-",
         "drops": "/".join(str(summary["map_drops"].get(k, 0)) for k in ("thinned", "free_loops", "dead_ends")),
         **topo,
     }
@@ -156,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
               "dropped thin/loops/ends", "β0", "β1", "β1 round holes",
-              "axis/r_v", "kept beyond r_v", "done", "ticks", "wall s", "link repairs", "dissertation")
+              "axis/r_v", "kept beyond r_v", "done", "ticks", "wall s", "link repairs", "trips together:times", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
         if args.only and args.only != (ov.get("map.name") or name):
@@ -166,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
                 r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["beyond_r_v"], r["done"],
-                r["ticks"], f"{r['wall_s']:.0f}", r["repairs"], DISSERTATION.get(name, "-") if not ov else "-")))
+                r["ticks"], f"{r['wall_s']:.0f}", r["repairs"], r["batches"], DISSERTATION.get(name, "-") if not ov else "-")))
             sys.stdout.flush()
     return 0
 

@@ -245,6 +245,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.follows = 0
         self.history: list[dict[str, Any]] = []
         self.trips: list[dict[str, Any]] = []  # the trips under way (coordinator.mapping.trips)
+        self.trip_batches: Counter[int] = Counter()
         self.final = False
         self.last_edges: list[list[int]] = []
 
@@ -773,6 +774,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             "unheld": self.unheld,
             "squeezed": self.squeezed,
             "gap_trips": self.gap_trips,
+            "trip_batches": {str(k): v for k, v in sorted(self.trip_batches.items())},
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

@@ -24,6 +24,7 @@ With ``trips`` = 1 (the default) the run is the one-at-a-time run of before.
 from __future__ import annotations
 
 import logging
+from collections import Counter
 from typing import Any, Mapping
 
 import networkx as nx
@@ -59,6 +60,7 @@ class TripsMixin:
     """The trips of the mapping mission's later cycles (see the module docstring)."""
 
     trips: list[dict[str, Any]]
+    trip_batches: Counter[int]  # trips started together -> how often
 
     def _more_trips(self: Any, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                     obstacle_edges: set[frozenset[int]], first: list[int]) -> list[list[int]]:
@@ -95,6 +97,7 @@ class TripsMixin:
                      bearings: Mapping[int, Mapping[int, float]], adj: Mapping[int, set[int]]) -> None:
         """Send each path's robot along its chain (``follow``), or straight to its visit."""
         self.trips = []
+        self.trip_batches[len(paths)] += 1
         travelling = False
         for path in paths:
             t, v = path[0], path[-1]

@@ -341,7 +341,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             self._test_or_close(tick, out, sides, bearings)
             return
         _, whole = self._whole(bearings)
-        targets = {v for h in sides for v in (h.i, h.j)}
+        targets = all_targets = {v for h in sides for v in (h.i, h.j)}
         if self.gap_first:
             gap = self._gap_ends(whole, targets)
             if gap:
@@ -387,7 +387,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             return
         paths = [path]
         if self.parallel > 1:
-            paths = self._more_trips(whole, usable, targets, fence.obstacle_edges, path)
+            # the gap's ends go first; the trips beside it may go to any frontier robot
+            paths = self._more_trips(whole, usable, all_targets, fence.obstacle_edges, path)
         self._start_trips(tick, out, paths, sides, bearings, adj)
 
     def _last_resort(self, held_again: list[int], whole: Mapping[int, set[int]], targets: set[int],

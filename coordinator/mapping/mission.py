@@ -75,7 +75,9 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     neighbours, or whose bearings to them are off by more (RMS), homes back onto them), ``max_failures`` (failed trips before a free robot is given
     up, 3), ``trips`` (1: free robots travel one at a time, as in the dissertation; k: up
     to k at once, their frontier robots more than ``trip_gap``, 2, links apart,
-    :mod:`coordinator.mapping.trips`), ``seed_wave`` (0; 1: a cycle's wavefront also starts
+    :mod:`coordinator.mapping.trips`), ``target_tries`` (0 = never; N: a frontier robot
+    toward which N trips failed is no trip target for the rest of the cycle,
+    :meth:`_live_targets`), ``seed_wave`` (0; 1: a cycle's wavefront also starts
     from the last frontier's robots with their distances and labels of the cycle before,
     :func:`~coordinator.mapping.apgvg.carry_labels`, so walls behind 𝒦^i count; the
     dissertation's cycles see their own walls only), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
@@ -169,6 +171,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.parallel = max(1, int(m.get("trips", 1)))
         self.trip_gap = int(m.get("trip_gap", 2))
         self.seed_wave = bool(m.get("seed_wave", 0))
+        self.target_tries = int(m.get("target_tries", 0))
+        self.target_fail: Counter[int] = Counter()  # frontier robot -> failed trips toward it, this cycle
         self.wave_prev: dict[int, tuple[float, int]] = {}  # 𝒦's (g, label) at the last close
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
         self.close_test_dist = float(m.get("close_test_dist", 0.5))
@@ -341,7 +345,11 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             self._test_or_close(tick, out, sides, bearings)
             return
         _, whole = self._whole(bearings)
-        targets = all_targets = {v for h in sides for v in (h.i, h.j)}
+        targets = all_targets = self._live_targets({v for h in sides for v in (h.i, h.j)})
+        if not targets:
+            logger.info("cycle %d: every frontier robot left was given up as a trip target: closing", self.stage)
+            self._test_or_close(tick, out, sides, bearings)
+            return
         if self.gap_first:
             gap = self._gap_ends(whole, targets)
             if gap:
@@ -390,6 +398,19 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             # the gap's ends go first; the trips beside it may go to any frontier robot
             paths = self._more_trips(whole, usable, all_targets, fence.obstacle_edges, path)
         self._start_trips(tick, out, paths, sides, bearings, adj)
+
+    def _live_targets(self, targets: set[int]) -> set[int]:
+        """The frontier robots toward which fewer than ``target_tries`` trips of this cycle
+        failed (all of them with ``target_tries`` 0).
+
+        A trip that fails toward one frontier robot usually fails again: the farthest free
+        robot's nearest frontier robot stays the same, and the chain to it is blocked or
+        broken (mapping-office seed 1, cycle 2: every trip toward two of the 19 frontier
+        robots ran into the follow timeout of 240 s, which held up the trips beside them).
+        """
+        if not self.target_tries:
+            return targets
+        return {v for v in targets if self.target_fail[v] < self.target_tries}
 
     def _last_resort(self, held_again: list[int], whole: Mapping[int, set[int]], targets: set[int],
                      obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -654,6 +675,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.back_arcs = dict(res.back_arcs)
         self.apgvg_prev = res.gvg.vertices
         self.close_home = {}
+        self.target_fail.clear()
         self.redundant = set()
         if self.squeeze and self.retract and res.frontier and not self.free and placed:
             self._squeeze(whole)

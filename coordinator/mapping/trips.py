@@ -61,6 +61,7 @@ class TripsMixin:
 
     trips: list[dict[str, Any]]
     trip_batches: Counter[int]  # trips started together -> how often
+    target_fail: Counter[int]  # frontier robot -> failed trips toward it in this cycle
 
     def _more_trips(self: Any, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                     obstacle_edges: set[frozenset[int]], first: list[int]) -> list[list[int]]:
@@ -150,7 +151,8 @@ class TripsMixin:
             o = self.obs.get(t)
             if not trip["direct"] and (o is None or o.status != "arrived"):
                 self.failures[t] += 1
-                logger.info("trip of robot %d failed (%d)", t, self.failures[t])
+                self.target_fail[trip["v"]] += 1
+                logger.info("trip of robot %d toward %d failed (%d)", t, trip["v"], self.failures[t])
                 continue
             arrived.append(trip)
         self.trips = arrived

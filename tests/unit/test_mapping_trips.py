@@ -100,3 +100,21 @@ def test_travelling_and_visiting_settle_each_trip_on_its_own():
     assert 12 in m.stage_set and 12 not in m.free and 22 in m.free
     assert side(5, 6).key in m.marks and m.failures[22] == 2
     assert m.phase == "settle" and math.isfinite(m.phase_tick)
+
+
+def test_a_frontier_robot_is_given_up_as_a_target_after_target_tries_failed_trips():
+    m = mission(2)
+    m.target_tries = 2
+    m.stage_set, m.free = {0, 6}, {12, 22}
+    for n in range(2):
+        m.trips = [{"robot": 12, "v": 0, "w": 1, "side": None, "direct": False},
+                   {"robot": 22, "v": 6, "w": 5, "side": None, "direct": False}]
+        m.obs = {12: _obs(12, "stuck"), 22: _obs(22, "arrived")}
+        m._phase_travelling(n, type("Out", (), {"tasks": []})())
+    assert m.target_fail[0] == 2 and m.target_fail[6] == 0
+    assert m._live_targets(set(ROW)) == set(ROW) - {0}
+    # the farthest free robot now goes to the next frontier robot instead
+    path = m._farthest_path(swarm(), {10, 11, 12}, m._live_targets(set(ROW)), set())
+    assert path == [12, 11, 10, 0, 1]
+    m.target_tries = 0  # the default: no frontier robot is ever given up
+    assert m._live_targets(set(ROW)) == set(ROW)

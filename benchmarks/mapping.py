@@ -112,8 +112,8 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
         if progress and run.world.tick % progress == 0:
             m = run.mission
             print(f"{name} tick {run.world.tick} {time.monotonic() - t0:.0f} s cycle {m.stage} phase {m.phase} "
-                  f"deployed {len(m.deployed)} deployments {m.deployments} kept {len(m.kept)} free {len(getattr(m, 'free', ()))} "
-                  f"trips together {dict(sorted(getattr(m, 'trip_batches', {}).items()))}", file=sys.stderr, flush=True)
+                  f"deployed {len(m.deployed)} deployments {m.deployments} kept {len(m.kept)} free {len(m.free)} "
+                  f"trips together {dict(sorted(m.trip_batches.items()))}", file=sys.stderr, flush=True)
     wall = time.monotonic() - t0
     summary = run.mission.summary()
     st = run.world.state()

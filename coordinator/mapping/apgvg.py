@@ -54,7 +54,7 @@ def carry_labels(seeds: Mapping[Hashable, tuple[float, int]],
 
     A wall that runs on past 𝒦^i is one segment in each stage, under two numbers. An old
     label takes the number of the new segment that holds one of its wall robots (g = 0 in
-    both stages; the smallest such robot decides); an old label none of whose wall robots is
+    both stages; the first such robot by ``repr`` decides); an old label none of whose wall robots is
     on this stage's 𝒪 is a wall the stage does not see, and gets a number past the stage's
     own (``len(segments) + label``). Unreached robots (g = ∞) carry nothing.
 

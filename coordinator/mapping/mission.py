@@ -614,8 +614,9 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
                           self.old_frontier_edges, set(self.kept) | set(self.apgvg_prev), self.touch,
                           self.n_touch, self.gamma, context_adj=whole, minimal_stitch=self.stitch_rule == "minimal",
                           seeds=self.wave_prev if self.seed_wave else None)
-        wave = res.gvg.wavefront
-        self.wave_prev = {r: (wave.g[r], wave.label[r]) for r in res.frontier if r in wave.g}
+        if self.seed_wave:
+            wave = res.gvg.wavefront
+            self.wave_prev = {r: (wave.g[r], wave.label[r]) for r in res.frontier if r in wave.g}
         cycle = self.stage
         for r in res.gvg.vertices:
             self.kept.setdefault(r, (cycle, "gvg"))

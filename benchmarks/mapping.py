@@ -15,7 +15,8 @@ estimate n ≈ W + βL, robots used, APGVG cycles, deployments, kept robots, rob
 from the map by thinning / free-loop opening / dead-end pruning, β0/β1 of the Rips
 sub-complex induced by the kept robots at their true positions vs the number of holes of
 the free space, how many of those loops go round holes (the rest go round free floor), the largest distance of a kept
-robot to the true medial axis (in r_v), ticks and wall time.
+robot to the true medial axis (in r_v), how many kept robots lie beyond r_v of it (and of
+which role: gvg, link, stitch, frontier), ticks and wall time.
 
 How the maps were rebuilt (the dissertation's figures are missing): see the map
 descriptions in :mod:`swarm_maps.catalogue` and the scenario files; "simple-entrance" is a
@@ -32,6 +33,8 @@ from __future__ import annotations
 import argparse
 import itertools
 import sys
+from collections import Counter
+from typing import Any
 import time
 
 import numpy as np
@@ -70,8 +73,10 @@ def medial_axis_samples(poly, step: float = 0.05, clearance: float = 0.2) -> np.
     return np.array([v for v in vor.vertices if poly.contains(Point(v)) and poly.boundary.distance(Point(v)) > clearance])
 
 
-def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: float) -> dict[str, float]:
-    """β0, β1 of the kept robots' Rips sub-complex (true positions, line of sight)."""
+def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: float,
+                  roles: dict[str, str] | None = None) -> dict[str, Any]:
+    """β0, β1 of the kept robots' Rips sub-complex (true positions, line of sight), their
+    largest distance to the medial axis, and how many of each role lie beyond r_v."""
     import networkx as nx
     from shapely.geometry import LineString
 
@@ -92,8 +97,10 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     from world_server.truth.holes import hole_loops, hole_points
 
     loops = hole_loops(hole_points(world_map), {r: tuple(xy[r]) for r in graph}, graph.edges())
+    beyond = Counter((roles or {}).get(str(r), "?") for r, d in zip(kept, dist) if d > r_v)
     return {"beta0": beta0, "beta1": beta1, "hole_loops": loops, "max_axis_dist": far / r_v,
-            "beyond_r_v": sum(1 for d in dist if d > r_v)}
+            "beyond_r_v": sum(beyond.values()),
+            "beyond_roles": " ".join(f"{k}:{v}" for k, v in sorted(beyond.items())) or "-"}
 
 
 def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0,
@@ -118,7 +125,7 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
     summary = run.mission.summary()
     st = run.world.state()
     xy = {int(i): np.asarray(p) for i, p in zip(st["ids"], st["xy"])}
-    topo = kept_topology(run.map, xy, summary["kept"], float(sc["sensing"]["r_v"]))
+    topo = kept_topology(run.map, xy, summary["kept"], float(sc["sensing"]["r_v"]), summary.get("kept_roles"))
     from world_server.truth.hexpack import hex_packing_count
 
     topo["hex"] = int(hex_packing_count(run.map.area, float(sc["sensing"]["r_v"])))
@@ -158,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
               "dropped thin/loops/ends", "β0", "β1", "β1 round holes",
-              "axis/r_v", "kept beyond r_v", "done", "ticks", "wall s", "link repairs", "trips together:times", "dissertation")
+              "axis/r_v", "kept beyond r_v", "beyond by role", "done", "ticks", "wall s", "link repairs", "trips together:times", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
         if args.only and args.only != (ov.get("map.name") or name):
@@ -167,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
             r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress, not args.no_codec)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
-                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["beyond_r_v"], r["done"],
+                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["beyond_r_v"], r["beyond_roles"], r["done"],
                 r["ticks"], f"{r['wall_s']:.0f}", r["repairs"], r["batches"], DISSERTATION.get(name, "-") if not ov else "-")))
             sys.stdout.flush()
     return 0

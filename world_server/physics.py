@@ -149,6 +149,18 @@ class Physics:
         self._stale = True  # bodies changed since the last read (placed, parked, failed, added)
         self._lb_xy: NDArray[np.float64] | None = None  # walls.clearance_lb(self._xy) while valid
 
+    def __getstate__(self) -> dict[str, object]:
+        """Picklable state (a checkpoint of a run for diagnostics): the batch buffers are C
+        memory and are made anew; the body order is read again after loading."""
+        state = dict(self.__dict__)
+        del state["_buf"], state["_vbuf"]
+        state["_order_ids"], state["_stale"] = None, True
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self._buf, self._vbuf = pb.Buffer(), pb.Buffer()
+
     # ------------------------------------------------------------------ robots
     def add_robot(self, rid: int, xy: tuple[float, float], heading: float, deployed: bool = True) -> None:
         """Add robot ``rid`` at ``xy`` (metres) with hidden ``heading`` (radians, world frame)."""

@@ -202,3 +202,25 @@ def test_brakes_keep_a_robot_at_rest_in_place() -> None:
     assert driven > 0.4
     with pytest.raises(ValueError, match="rest_mass"):
         Physics(ROOM, rest_mass=0.5)
+
+
+def test_pickled_physics_goes_on_from_the_same_state() -> None:
+    """A checkpoint (pickle) keeps every body where it was and steps on: a lone robot,
+    which nothing touches, moves exactly as in the run it was taken from."""
+    import pickle
+
+    ph = Physics(ROOM, max_speed=0.3, dt=0.1)
+    ph.add_robot(1, (0.5, 0.5), heading=0.3)
+    ph.add_robot(2, (3.5, 2.5), heading=-1.0)
+    ph.park(2)
+    ph.set_velocity_local(1, 0.2, 0.05)
+    run(ph, 5)
+    copy = pickle.loads(pickle.dumps(ph))
+    assert np.array_equal(xy_of(copy, 1), xy_of(ph, 1))
+    for p in (ph, copy):
+        p.set_velocity_local(1, 0.2, 0.05)
+        run(p, 20)
+    assert np.allclose(xy_of(copy, 1), xy_of(ph, 1), atol=1e-12)
+    assert xy_of(copy, 1)[0] > xy_of(ph, 1)[0] - 1e-12 > 0.5
+    copy.place(2, (3.0, 2.0))
+    assert np.allclose(xy_of(copy, 2), (3.0, 2.0))

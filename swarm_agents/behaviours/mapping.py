@@ -15,7 +15,21 @@ plus one task kind for the transport of redeployable robots to the new frontier:
     ``follow_stall`` seconds (param, 0 = off) with no motion commanded at all, too: a
     robot wedged among robots at rest on every side (mapping-office, cycle 2: free robots
     left in a pile where the depot released them) slides to a standstill and, with the
-    brakes on, nothing round it gives way.
+    brakes on, nothing round it gives way. ``follow_progress`` seconds (param, 0 = off)
+    without reaching a chain robot further on than before end it ``stuck`` as well: a
+    robot wedged in such a pile still twitches now and then (each slide leaves a little
+    speed for a tick), which resets the stall clock but gets it nowhere (mapping-office
+    seed 1, cycle 2: 13 of 25 chain robots passed, then 100 s in one place).
+
+    ``follow_recall`` seconds (param, 0 = off): when the chain robot furthest on goes
+    out of sight, the robot keeps heading along its last bearing (sliding along what it
+    touches) for that long before it falls back to a robot behind (rule 4 of
+    :func:`~swarm_agents.controllers.chain_follow.chain_follow`). A chain robot standing
+    in a doorway beside the jamb is seen from the room only along lines that graze the
+    jamb's corner: heading for it the robot meets the wall below the corner and loses
+    it, falls back, sees it again, and so on (mapping-office seed 1, cycle 2: 240 s in a
+    0.2 m limit cycle under a door). Heading on along the bearing, the robot slides along
+    the wall into the doorway and sees it again.
 
 Bearings and velocities are in the robot's own frame; nothing else is known to it.
 """
@@ -29,7 +43,8 @@ import numpy as np
 
 from swarm_agents.behaviours.base import Action
 from swarm_agents.behaviours.coverage import CoverageBehaviour
-from swarm_agents.controllers.chain_follow import chain_follow
+from swarm_agents.controllers.chain_follow import chain_follow, touched_directions
+from swarm_agents.controllers.obstacle_slide import slide_velocity
 from swarm_msgs import SensorFrame, Task
 
 __all__ = ["MappingBehaviour"]
@@ -39,7 +54,8 @@ class MappingBehaviour(CoverageBehaviour):
     """Coverage primitives plus ``follow`` (see the module docstring).
 
     Extra mission parameters: ``follow_speed`` (m/s, default: the robot's max speed),
-    ``follow_timeout`` (s, 240), ``follow_stall`` (s, 0 = off), ``detour_time`` (s, 1.5: how long a detour round a robot in
+    ``follow_timeout`` (s, 240), ``follow_stall`` (s, 0 = off), ``follow_progress`` (s, 0 = off),
+    ``follow_recall`` (s, 0 = off), ``detour_time`` (s, 1.5: how long a detour round a robot in
     the way is kept, rule 5 of :func:`~swarm_agents.controllers.chain_follow.chain_follow`).
     """
 
@@ -50,6 +66,8 @@ class MappingBehaviour(CoverageBehaviour):
         self.follow_timeout = float(m.get("follow_timeout", 240.0))
         self.detour_time = float(m.get("detour_time", 1.5))
         self.follow_stall = float(m.get("follow_stall", 0.0))
+        self.follow_progress = float(m.get("follow_progress", 0.0))
+        self.follow_recall = float(m.get("follow_recall", 0.0))
         self.dt_last = 0.1
         self._reset_follow()
 
@@ -59,6 +77,10 @@ class MappingBehaviour(CoverageBehaviour):
         self.detour: tuple[int, int] | None = None  # rule 5 of chain_follow, kept a moment
         self.detour_left = 0.0
         self.still = 0.0  # seconds in a row with no motion commanded
+        self.best = -1  # furthest chain index reached
+        self.since_best = 0.0  # seconds since it grew
+        self.ahead: tuple[int, float] | None = None  # (index, bearing) of the furthest robot seen
+        self.ahead_age = 0.0  # seconds since it was last in sight
 
     def on_task(self, task: Task) -> None:
         super().on_task(task)
@@ -96,10 +118,18 @@ class MappingBehaviour(CoverageBehaviour):
             return self._finish("arrived")
         if self.t_task > self.follow_timeout:
             return self._finish("stuck")
+        if self.follow_progress > 0.0 and self.since_best > self.follow_progress:
+            return self._finish("stuck")
         speed = min(self.max_speed, float(task.params.get("speed", self.follow_speed)))
         orbit = -1 if task.params.get("orbit", 1.0) < 0 else 1
         s = chain_follow(bearings, chain, self.chain_index, touch, speed, orbit,
                          self.detour if self.detour_left > 0.0 else None)
+        self.since_best += self.dt_last
+        if s.index > self.best:
+            self.best, self.since_best = s.index, 0.0
+        recall = self._recall(s, chain, bearings, touch, speed)
+        if recall is not None:
+            return recall
         self.chain_index = s.index
         if s.detour is not None and s.detour != self.detour:
             self.detour, self.detour_left = s.detour, self.detour_time
@@ -117,3 +147,22 @@ class MappingBehaviour(CoverageBehaviour):
             return self._finish("stuck")  # back where a chain robot was seen, still none
         k = min(speed, 0.5 * d + 0.05) / d
         return back[0] * k, back[1] * k
+
+    def _recall(self, s: Any, chain: list[int], bearings: dict[int, float], touch: tuple[bool, ...],
+                speed: float) -> tuple[float, float] | None:
+        """Head on along the last bearing of the chain robot furthest on, for
+        ``follow_recall`` s after it went out of sight (module docstring); None: follow ``s``."""
+        if self.follow_recall <= 0.0:
+            return None
+        if not s.lost and (self.ahead is None or s.index >= self.ahead[0]):
+            self.ahead, self.ahead_age = (s.index, bearings[chain[s.index]]), 0.0
+            return None
+        if self.ahead is None:
+            return None
+        self.ahead_age += self.dt_last
+        if self.ahead_age > self.follow_recall:
+            self.ahead = None
+            return None
+        beta = self.ahead[1]
+        robots, walls = touched_directions(touch, bearings)
+        return slide_velocity((speed * math.cos(beta), speed * math.sin(beta)), walls + list(robots.values()))

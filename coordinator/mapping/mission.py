@@ -77,7 +77,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     to k at once, their frontier robots more than ``trip_gap``, 2, links apart,
     :mod:`coordinator.mapping.trips`), ``target_tries`` (0 = never; N: a frontier robot
     toward which N trips failed is no trip target for the rest of the cycle,
-    :meth:`_live_targets`), ``seed_wave`` (0; 1: a cycle's wavefront also starts
+    :meth:`_live_targets`), ``crowd`` (0 = off; D: a trip's path avoids robots that see
+    more than D others, :meth:`_farthest_path`), ``seed_wave`` (0; 1: a cycle's wavefront also starts
     from the last frontier's robots with their distances and labels of the cycle before,
     :func:`~coordinator.mapping.apgvg.carry_labels`, so walls behind 𝒦^i count; the
     dissertation's cycles see their own walls only), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
@@ -172,6 +173,9 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.trip_gap = int(m.get("trip_gap", 2))
         self.seed_wave = bool(m.get("seed_wave", 0))
         self.target_tries = int(m.get("target_tries", 0))
+        self.crowd = int(m.get("crowd", 0))
+        self.yield_free = bool(m.get("yield_free", 0))
+        self.yielding: set[int] = set()  # free robots told to give way
         self.target_fail: Counter[int] = Counter()  # frontier robot -> failed trips toward it, this cycle
         self.wave_prev: dict[int, tuple[float, int]] = {}  # 𝒦's (g, label) at the last close
         self.phase_timeout = int(m.get("phase_timeout", 3000))  # trips are longer than pushes
@@ -382,6 +386,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             loop = ((self._held_loop() & self.free) - {t}) if self.hold_loop else set()
             if loop:
                 logger.info("cycle %d: and the loop's other free robots with it: %s", self.stage, sorted(loop))
+            self._stop_yield(out, {t} | loop)
             for r in {t} | loop:
                 self.kept[r] = (self.stage, "link")
                 self.free.discard(r)
@@ -398,6 +403,27 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             # the gap's ends go first; the trips beside it may go to any frontier robot
             paths = self._more_trips(whole, usable, all_targets, fence.obstacle_edges, path)
         self._start_trips(tick, out, paths, sides, bearings, adj)
+
+    def _let_yield(self, out: MissionOutput, robots: set[int]) -> None:
+        """Free robots wait with a ``hold`` that gives way to a touch (``yield_free``).
+
+        Braked robots at rest (``rest_mass``) do not give way, so a free robot wedged
+        among them cannot leave, and a robot on a trip through them is stopped (mapping-
+        office seed 1: some 20 free robots in a pile at the end of a block after the first
+        cycle, each seeing ~20 others; every trip along the block's face through it, and
+        every trip of a robot in it, ended stuck there). Map robots keep their plain
+        ``hold``: they are the map.
+        """
+        for r in sorted(robots):
+            out.tasks.append(self._task(r, "hold", **{"yield": 1.0}))
+            self.yielding.add(r)
+
+    def _stop_yield(self, out: MissionOutput, robots: set[int]) -> None:
+        """A plain ``hold`` for the robots of ``robots`` that were giving way (they are on
+        the map now)."""
+        for r in sorted(robots & self.yielding):
+            out.tasks.append(self._task(r, "hold"))
+        self.yielding -= robots
 
     def _live_targets(self, targets: set[int]) -> set[int]:
         """The frontier robots toward which fewer than ``target_tries`` trips of this cycle
@@ -503,11 +529,20 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         Free robots leave one at a time, and a free robot may be linked to the rest of the
         swarm only through other free robots nearer the frontier: taking the farthest first
         keeps every remaining free robot linked, so it can still follow a chain of robots.
+
+        With ``crowd`` = D > 0 a link costs (p(a) + p(b)) / 2 more, p(r) = max(0, n(r) − D) / D
+        for a robot that sees n(r) others: the chain goes round a pile instead of through it.
+        mapping-office seed 1 left some 20 robots in a pile at the end of a block after its
+        first cycle (each seeing ~20 others, the median robot 6); trips along the chain of
+        the block's face through it ended wedged in it, and each failed trip left its robot
+        there too.
         """
+        pen = {a: max(0.0, (len(nb) - self.crowd) / self.crowd) if self.crowd > 0 else 0.0 for a, nb in whole.items()}
         graph = nx.Graph()
         for a, nb in whole.items():
             for b in nb:
-                graph.add_edge(a, b, weight=self.w_o if frozenset((a, b)) in obstacle_edges else 1.0)
+                base = self.w_o if frozenset((a, b)) in obstacle_edges else 1.0
+                graph.add_edge(a, b, weight=base + 0.5 * (pen[a] + pen.get(b, 0.0)))
         sources = [t for t in targets if t in graph]
         if not sources:
             return None
@@ -658,6 +693,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
                 self._prune_dead_ends(whole, set(res.frontier))
             free |= before - set(self.kept)
         self.free = {r for r in free if self.failures[r] < self.max_failures}
+        if self.yield_free:
+            self._let_yield(out, self.free)
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
         stage_count = len(adj) if self.stage_set is not None else len(self.deployed)
         self.history.append({
@@ -671,6 +708,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         logger.info("APGVGCC %d closed: %s", cycle, self.history[-1])
         self.stage += 1
         self.stage_set = set(res.frontier)
+        self._stop_yield(out, set(self.kept) | self.stage_set)
         self.old_frontier_edges = set(res.frontier_edges)
         self.back_sides = set(res.back_sides)
         self.back_arcs = dict(res.back_arcs)

@@ -107,6 +107,7 @@ class TripsMixin:
             w = oriented(side, v)[0]
             self.trips.append({"robot": t, "v": v, "w": w, "side": side, "direct": len(path) <= 2})
             self.unholdable.discard(t)  # it leaves for a new place
+            self.yielding.discard(t)  # its trip's task replaces the hold
             if len(path) > 2:
                 chain = tuple(((r, 0.0),) for r in path[1:])
                 out.tasks.append(self._task(t, "follow", waypoints=chain, ids=(v, w), min_refs=float(self.min_refs)))
@@ -146,6 +147,7 @@ class TripsMixin:
         if self._busy():
             return
         arrived = []
+        failed = set()
         for trip in self.trips:
             t = trip["robot"]
             o = self.obs.get(t)
@@ -153,9 +155,12 @@ class TripsMixin:
                 self.failures[t] += 1
                 self.target_fail[trip["v"]] += 1
                 logger.info("trip of robot %d toward %d failed (%d)", t, trip["v"], self.failures[t])
+                failed.add(t)
                 continue
             arrived.append(trip)
         self.trips = arrived
+        if self.yield_free and failed:
+            self._let_yield(out, failed)
         self._goto_phase("settle")
 
     def _phase_settle(self: Any, tick: int, out: Any) -> None:

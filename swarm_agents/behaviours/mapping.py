@@ -22,14 +22,21 @@ plus one task kind for the transport of redeployable robots to the new frontier:
     seed 1, cycle 2: 13 of 25 chain robots passed, then 100 s in one place).
 
     ``follow_recall`` seconds (param, 0 = off): when the chain robot furthest on goes
-    out of sight, the robot keeps heading along its last bearing (sliding along what it
-    touches) for that long before it falls back to a robot behind (rule 4 of
-    :func:`~swarm_agents.controllers.chain_follow.chain_follow`). A chain robot standing
+    out of sight, the robot keeps heading along its last bearing (the ``ghost`` of
+    :func:`~swarm_agents.controllers.chain_follow.chain_follow`: sliding along what it
+    touches, round a robot in the way) for that long before it falls back to a robot
+    behind (rule 4). A chain robot standing
     in a doorway beside the jamb is seen from the room only along lines that graze the
     jamb's corner: heading for it the robot meets the wall below the corner and loses
     it, falls back, sees it again, and so on (mapping-office seed 1, cycle 2: 240 s in a
     0.2 m limit cycle under a door). Heading on along the bearing, the robot slides along
     the wall into the doorway and sees it again.
+
+``hold`` with the param ``yield`` = 1 (a free robot waiting for its trip, ``yield_free``
+of the mission): at rest, but a robot touching it pushes it away at ``yield_speed`` (param,
+m/s, default 0.1) from every touching robot, sliding along walls; surrounded on all sides
+it stays. A braked robot at rest does not give way, so without it a pile of free robots
+holds fast whoever is in it or runs into it.
 
 Bearings and velocities are in the robot's own frame; nothing else is known to it.
 """
@@ -68,6 +75,7 @@ class MappingBehaviour(CoverageBehaviour):
         self.follow_stall = float(m.get("follow_stall", 0.0))
         self.follow_progress = float(m.get("follow_progress", 0.0))
         self.follow_recall = float(m.get("follow_recall", 0.0))
+        self.yield_speed = float(m.get("yield_speed", 0.1))
         self.dt_last = 0.1
         self._reset_follow()
 
@@ -88,6 +96,13 @@ class MappingBehaviour(CoverageBehaviour):
 
     def step(self, frame: SensorFrame, dt: float) -> Action:
         task = self.task
+        if task is not None and task.kind == "hold" and task.params.get("yield", 0.0) > 0.0 and frame.deployed:
+            act = super().step(frame, dt)
+            v = self._give_way(frame)
+            self.odo[0] += v[0] * dt
+            self.odo[1] += v[1] * dt
+            self.last_v = v
+            return Action(vx=v[0], vy=v[1], status=act.status, info=act.info)
         if task is None or task.kind != "follow" or not frame.deployed:
             return super().step(frame, dt)
         bearings = self._filter(frame)
@@ -122,14 +137,17 @@ class MappingBehaviour(CoverageBehaviour):
             return self._finish("stuck")
         speed = min(self.max_speed, float(task.params.get("speed", self.follow_speed)))
         orbit = -1 if task.params.get("orbit", 1.0) < 0 else 1
+        ghost = self.ahead if self.follow_recall > 0.0 and self.ahead_age <= self.follow_recall else None
         s = chain_follow(bearings, chain, self.chain_index, touch, speed, orbit,
-                         self.detour if self.detour_left > 0.0 else None)
+                         self.detour if self.detour_left > 0.0 else None, ghost)
         self.since_best += self.dt_last
         if s.index > self.best:
             self.best, self.since_best = s.index, 0.0
-        recall = self._recall(s, chain, bearings, touch, speed)
-        if recall is not None:
-            return recall
+        recalled = ghost is not None and s.index == ghost[0] and chain[ghost[0]] not in bearings
+        if recalled:
+            self.ahead_age += self.dt_last
+        elif not s.lost and chain[s.index] in bearings:
+            self.ahead, self.ahead_age = (s.index, bearings[chain[s.index]]), 0.0
         self.chain_index = s.index
         if s.detour is not None and s.detour != self.detour:
             self.detour, self.detour_left = s.detour, self.detour_time
@@ -139,7 +157,8 @@ class MappingBehaviour(CoverageBehaviour):
         if s.at_end:
             return self._finish("arrived")
         if not s.lost:
-            self.seen_odo = (self.odo[0], self.odo[1])
+            if not recalled:
+                self.seen_odo = (self.odo[0], self.odo[1])
             return s.vx, s.vy
         back = (self.seen_odo[0] - self.odo[0], self.seen_odo[1] - self.odo[1])
         d = math.hypot(*back)
@@ -148,21 +167,15 @@ class MappingBehaviour(CoverageBehaviour):
         k = min(speed, 0.5 * d + 0.05) / d
         return back[0] * k, back[1] * k
 
-    def _recall(self, s: Any, chain: list[int], bearings: dict[int, float], touch: tuple[bool, ...],
-                speed: float) -> tuple[float, float] | None:
-        """Head on along the last bearing of the chain robot furthest on, for
-        ``follow_recall`` s after it went out of sight (module docstring); None: follow ``s``."""
-        if self.follow_recall <= 0.0:
-            return None
-        if not s.lost and (self.ahead is None or s.index >= self.ahead[0]):
-            self.ahead, self.ahead_age = (s.index, bearings[chain[s.index]]), 0.0
-            return None
-        if self.ahead is None:
-            return None
-        self.ahead_age += self.dt_last
-        if self.ahead_age > self.follow_recall:
-            self.ahead = None
-            return None
-        beta = self.ahead[1]
-        robots, walls = touched_directions(touch, bearings)
-        return slide_velocity((speed * math.cos(beta), speed * math.sin(beta)), walls + list(robots.values()))
+    def _give_way(self, frame: SensorFrame) -> tuple[float, float]:
+        """Away from every robot touching this one, along the walls (``hold`` with ``yield``)."""
+        robots, walls = touched_directions(frame.touch, dict(frame.neighbours))
+        if not robots:
+            return 0.0, 0.0
+        x = -sum(math.cos(b) for b in robots.values())
+        y = -sum(math.sin(b) for b in robots.values())
+        n = math.hypot(x, y)
+        if n < 1e-6:
+            return 0.0, 0.0
+        v = (self.yield_speed * x / n, self.yield_speed * y / n)
+        return slide_velocity(v, walls + list(robots.values()))

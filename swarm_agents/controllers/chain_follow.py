@@ -109,6 +109,7 @@ def chain_follow(
     speed: float = 0.3,
     orbit: int = 1,
     detour: tuple[int, int] | None = None,
+    ghost: tuple[int, float] | None = None,
 ) -> ChainStep:
     """Velocity that moves the robot along ``chain`` (see the module docstring).
 
@@ -129,6 +130,11 @@ def chain_follow(
     detour : tuple[int, int], optional
         (robot, sign) of a detour started earlier (rule 5): orbit that robot in that sense
         while it is in sight.
+    ghost : tuple[int, float], optional
+        (index, bearing) of a chain robot ahead that was in sight a moment ago: with no
+        chain robot at or beyond ``index`` in sight, head along that bearing instead of
+        falling back (rule 4), with rules 5 and the slide as for a robot in sight
+        (``follow_recall`` of :class:`~swarm_agents.behaviours.mapping.MappingBehaviour`).
 
     Returns
     -------
@@ -143,15 +149,19 @@ def chain_follow(
     (2, 0.0, 0.3)
     """
     ahead = [k for k in range(max(index, 0), len(chain)) if chain[k] in bearings]
-    if not ahead:
-        ahead = [k for k in range(0, min(max(index, 0), len(chain))) if chain[k] in bearings]
-    if not ahead:
-        return ChainStep(0.0, 0.0, index, lost=True)
-    index = ahead[-1]
-    target = chain[index]
-    beta = bearings[target]
+    target: int | None
+    if not ahead and ghost is not None and ghost[0] >= index:
+        index, target, beta = ghost[0], None, ghost[1]
+    else:
+        if not ahead:
+            ahead = [k for k in range(0, min(max(index, 0), len(chain))) if chain[k] in bearings]
+        if not ahead:
+            return ChainStep(0.0, 0.0, index, lost=True)
+        index = ahead[-1]
+        target = chain[index]
+        beta = bearings[target]
     robots, walls = touched_directions(touch, bearings)
-    if target in robots:
+    if target is not None and target in robots:
         if index == len(chain) - 1:
             return ChainStep(0.0, 0.0, index, at_end=True)
         n = len(touch)

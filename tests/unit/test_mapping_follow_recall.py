@@ -90,3 +90,22 @@ def test_progress_along_the_chain_keeps_it_going() -> None:
         return frame(t, {k: 0.3} if k < 3 else {3: 0.3})
     status, t = run(behaviour(follow_progress=30.0), frames, 700)
     assert status == "moving" and t == 700, (status, t)
+
+
+def test_a_ghost_wedged_between_a_wall_and_a_robot_goes_round_the_robot() -> None:
+    """Under a door: the wall above (sector 5, centre 67.5°), a robot at the jamb touching
+    on the left (bearing 170°), the chain robot in the doorway out of sight up-left. Sliding
+    alone leaves nothing; rule 5 orbits the robot at the jamb, away from the wall."""
+    from swarm_agents.controllers.chain_follow import chain_follow
+
+    touch = tuple(k in (5, 7) for k in range(N_T))
+    jamb = math.radians(170.0)
+    s = chain_follow({1: BACK, 9: jamb}, [1, 2, 3], 1, touch, 0.3, ghost=(1, UP_LEFT))
+    assert s.index == 1 and not s.lost and s.detour is not None and s.detour[0] == 9
+    assert math.hypot(s.vx, s.vy) > 0.1
+    normal = -math.pi + 5.5 * 2 * math.pi / N_T
+    assert s.vx * math.cos(normal) + s.vy * math.sin(normal) <= 1e-9  # not into the wall
+    assert s.vx * math.cos(jamb) + s.vy * math.sin(jamb) <= 1e-9  # not into the robot
+    # without the ghost it falls back to robot 1, behind
+    s = chain_follow({1: BACK, 9: jamb}, [1, 2, 3], 1, touch, 0.3)
+    assert s.index == 0 and abs(math.remainder(math.atan2(s.vy, s.vx) - BACK, 2 * math.pi)) < 0.3

@@ -118,3 +118,16 @@ def test_a_frontier_robot_is_given_up_as_a_target_after_target_tries_failed_trip
     assert path == [12, 11, 10, 0, 1]
     m.target_tries = 0  # the default: no frontier robot is ever given up
     assert m._live_targets(set(ROW)) == set(ROW)
+
+
+def test_crowd_sends_the_path_round_a_pile():
+    """Free robot 50 reaches frontier robot 0 either through robot 40, which sees a pile of
+    twelve robots (41-52), or the long way through 60-61-62. Hop count takes the pile; with
+    ``crowd`` = 4 the detour (4) costs less than the two links at the pile robot (2 × 2.25)."""
+    whole = {0: {40, 62}, 40: {0, 50, *range(41, 53)}, 50: {40, 60}, 60: {50, 61}, 61: {60, 62}, 62: {61, 0}}
+    for r in range(41, 53):
+        whole.setdefault(r, set()).add(40)
+    for name, crowd, path in (("hops", 0, [50, 40, 0]), ("crowd", 4, [50, 60, 61, 62, 0])):
+        m = mission(1)
+        m.crowd = crowd
+        assert m._farthest_path(whole, {50}, {0}, set()) == path, name

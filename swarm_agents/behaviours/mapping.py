@@ -85,8 +85,8 @@ class MappingBehaviour(CoverageBehaviour):
         self.detour: tuple[int, int] | None = None  # rule 5 of chain_follow, kept a moment
         self.detour_left = 0.0
         self.still = 0.0  # seconds in a row with no motion commanded
-        self.best = -1  # furthest chain index reached
-        self.since_best = 0.0  # seconds since it grew
+        self.chain_best = -1  # furthest chain index reached
+        self.since_chain_best = 0.0  # seconds since it grew
         self.ahead: tuple[int, float] | None = None  # (index, bearing) of the furthest robot seen
         self.ahead_age = 0.0  # seconds since it was last in sight
 
@@ -133,16 +133,16 @@ class MappingBehaviour(CoverageBehaviour):
             return self._finish("arrived")
         if self.t_task > self.follow_timeout:
             return self._finish("stuck")
-        if self.follow_progress > 0.0 and self.since_best > self.follow_progress:
+        if self.follow_progress > 0.0 and self.since_chain_best > self.follow_progress:
             return self._finish("stuck")
         speed = min(self.max_speed, float(task.params.get("speed", self.follow_speed)))
         orbit = -1 if task.params.get("orbit", 1.0) < 0 else 1
         ghost = self.ahead if self.follow_recall > 0.0 and self.ahead_age <= self.follow_recall else None
         s = chain_follow(bearings, chain, self.chain_index, touch, speed, orbit,
                          self.detour if self.detour_left > 0.0 else None, ghost)
-        self.since_best += self.dt_last
-        if s.index > self.best:
-            self.best, self.since_best = s.index, 0.0
+        self.since_chain_best += self.dt_last
+        if s.index > self.chain_best:
+            self.chain_best, self.since_chain_best = s.index, 0.0
         recalled = ghost is not None and s.index == ghost[0] and chain[ghost[0]] not in bearings
         if recalled:
             self.ahead_age += self.dt_last

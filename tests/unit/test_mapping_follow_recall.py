@@ -109,3 +109,22 @@ def test_a_ghost_wedged_between_a_wall_and_a_robot_goes_round_the_robot() -> Non
     # without the ghost it falls back to robot 1, behind
     s = chain_follow({1: BACK, 9: jamb}, [1, 2, 3], 1, touch, 0.3)
     assert s.index == 0 and abs(math.remainder(math.atan2(s.vy, s.vx) - BACK, 2 * math.pi)) < 0.3
+
+
+def test_coverage_primitives_are_untouched_by_the_follow_state() -> None:
+    """A ``goto`` of the mapping behaviour is the coverage behaviour's, tick for tick (the
+    follow state once reused the names of the goto's stall counters and ended gotos early)."""
+    from swarm_agents.behaviours.coverage import CoverageBehaviour
+
+    cfg = {"mission": {"follow_progress": 30.0, "follow_recall": 2.0}, "sensing": {"r_v": 1.0, "n_touch": N_T},
+           "robots": {"max_speed": 0.3}}
+    task = Task(robot_id=0, seq=1, kind="goto", waypoints=(((1, 0.4), (2, 2.0)),))
+    runs = []
+    for cls in (CoverageBehaviour, MappingBehaviour):
+        beh = cls(0, cfg, np.random.default_rng(0))
+        beh.on_task(task)
+        runs.append([(a.vx, a.vy, a.status) for a in
+                     (beh.step(frame(t, {1: 0.4 + 0.3 * math.exp(-t / 40), 2: 2.0 - 0.2 * math.exp(-t / 40)}), 0.1)
+                      for t in range(300))])
+    assert runs[0] == runs[1]
+    assert any(s != "moving" for _, _, s in runs[0])  # the goto ends within the run: its stall rule counts

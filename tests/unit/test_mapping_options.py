@@ -11,7 +11,7 @@ from coordinator.mapping.mission import MappingMission
 
 
 def _probe(**kw: object) -> SimpleNamespace:
-    return SimpleNamespace(w_o=2.0, order="farthest", tip_rule="all", **kw)
+    return SimpleNamespace(w_o=2.0, order="farthest", tip_rule="all", crowd=0, **kw)
 
 
 @pytest.mark.parametrize(("order", "first"), [("farthest", 5), ("nearest", 3)])

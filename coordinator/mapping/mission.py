@@ -537,12 +537,12 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         the block's face through it ended wedged in it, and each failed trip left its robot
         there too.
         """
-        pen = {a: max(0.0, (len(nb) - self.crowd) / self.crowd) if self.crowd > 0 else 0.0 for a, nb in whole.items()}
+        pen = {a: max(0.0, (len(nb) - self.crowd) / self.crowd) for a, nb in whole.items()} if self.crowd > 0 else {}
         graph = nx.Graph()
         for a, nb in whole.items():
             for b in nb:
                 base = self.w_o if frozenset((a, b)) in obstacle_edges else 1.0
-                graph.add_edge(a, b, weight=base + 0.5 * (pen[a] + pen.get(b, 0.0)))
+                graph.add_edge(a, b, weight=base + 0.5 * (pen.get(a, 0.0) + pen.get(b, 0.0)))
         sources = [t for t in targets if t in graph]
         if not sources:
             return None
@@ -694,7 +694,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             free |= before - set(self.kept)
         self.free = {r for r in free if self.failures[r] < self.max_failures}
         if self.yield_free:
-            self._let_yield(out, self.free)
+            self._let_yield(out, self.free - self.yielding)
         placed = self.deployments + (self.cycles if cycle == 1 else 0) - sum(h["placed"] for h in self.history)
         stage_count = len(adj) if self.stage_set is not None else len(self.deployed)
         self.history.append({

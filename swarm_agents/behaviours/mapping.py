@@ -30,7 +30,9 @@ plus one task kind for the transport of redeployable robots to the new frontier:
     jamb's corner: heading for it the robot meets the wall below the corner and loses
     it, falls back, sees it again, and so on (mapping-office seed 1, cycle 2: 240 s in a
     0.2 m limit cycle under a door). Heading on along the bearing, the robot slides along
-    the wall into the doorway and sees it again.
+    the wall toward the doorway; where a robot stands at the jamb it is wedged between the
+    two and rule 5 may pick the wrong robot to go round (two robots in one touch sector),
+    so on mapping-office it still happens there (``follow_progress`` ends it).
 
 ``hold`` with the param ``yield`` = 1 (a free robot waiting for its trip, ``yield_free``
 of the mission): at rest, but a robot touching it pushes it away at ``yield_speed`` (param,

@@ -78,7 +78,9 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     :mod:`coordinator.mapping.trips`), ``target_tries`` (0 = never; N: a frontier robot
     toward which N trips failed is no trip target for the rest of the cycle,
     :meth:`_live_targets`), ``crowd`` (0 = off; D: a trip's path avoids robots that see
-    more than D others, :meth:`_farthest_path`), ``seed_wave`` (0; 1: a cycle's wavefront also starts
+    more than D others, :meth:`_farthest_path`), ``branch_first`` (0 = off; h: a later
+    cycle's trips go to frontier robots at most h links from where the map's branches meet
+    𝒦^i or from the cycle's new robots, :meth:`_near_branches`), ``seed_wave`` (0; 1: a cycle's wavefront also starts
     from the last frontier's robots with their distances and labels of the cycle before,
     :func:`~coordinator.mapping.apgvg.carry_labels`, so walls behind 𝒦^i count; the
     dissertation's cycles see their own walls only), ``follow_speed``, ``retract`` (1: free robots leave only while each leaving
@@ -175,6 +177,9 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.target_tries = int(m.get("target_tries", 0))
         self.crowd = int(m.get("crowd", 0))
         self.yield_free = bool(m.get("yield_free", 0))
+        self.branch_first = int(m.get("branch_first", 0))
+        self.branch_ends: set[int] = set()  # robots of 𝒦^i on or next to the map (branch_first)
+        self.frontier_start: set[int] = set()  # 𝒦^i as the cycle began
         self.yielding: set[int] = set()  # free robots told to give way
         self.target_fail: Counter[int] = Counter()  # frontier robot -> failed trips toward it, this cycle
         self.wave_prev: dict[int, tuple[float, int]] = {}  # 𝒦's (g, label) at the last close
@@ -354,11 +359,16 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             logger.info("cycle %d: every frontier robot left was given up as a trip target: closing", self.stage)
             self._test_or_close(tick, out, sides, bearings)
             return
+        gap: set[int] = set()
         if self.gap_first:
             gap = self._gap_ends(whole, targets)
             if gap:
                 targets = gap
                 self.gap_trips += 1
+        if self.branch_first and not gap:
+            near = self._near_branches(whole, targets)
+            if near:
+                targets = all_targets = near
         held_again: list[int] = []  # held in this pass after the map's clean-up dropped them
         swarm = self._graph(whole) if self.hold_rule == "map" else None  # whole is fixed in this pass
         while True:
@@ -424,6 +434,35 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         for r in sorted(robots & self.yielding):
             out.tasks.append(self._task(r, "hold"))
         self.yielding -= robots
+
+    @staticmethod
+    def _branch_ends(frontier: set[int], on_map: set[int], adj: Mapping[int, set[int]]) -> set[int]:
+        """The robots of 𝒦^{i+1} on the map or next to a map robot: where its branches
+        reach the frontier (``branch_first``).
+
+        >>> sorted(MappingMission._branch_ends({0, 1, 2, 3}, {2, 9}, {0: {1, 9}, 1: {0}, 3: {1}}))
+        [0, 2]
+        """
+        return {r for r in frontier if r in on_map or any(u in on_map for u in adj.get(r, ()))}
+
+    def _near_branches(self, whole: Mapping[int, set[int]], targets: set[int]) -> set[int]:
+        """The frontier robots of ``targets`` at most ``branch_first`` links from where the
+        map's branches meet 𝒦^i, or from a robot placed in this cycle (``branch_first``).
+
+        Trips otherwise go to the frontier robot nearest the farthest free robot, so a later
+        cycle spreads its few robots in a band one row deep along the whole of 𝒦^i
+        (mapping-simple seed 1, cycles 4-9): in a band every robot is next to a wall or to
+        𝒦^i, the band's GVG is no GVG, and the stitch keeps nearly all of 𝒦^i - robots the
+        later cycles run short of, on the line where the frontier happened to run. Grown
+        from the branch ends, a cycle's robots go on where the map goes on.
+        """
+        anchors = self.branch_ends | ((self.stage_set or set()) - self.frontier_start)
+        graph = self._graph(whole)
+        sources = [a for a in anchors if a in graph]
+        if not sources:
+            return set()
+        near = nx.multi_source_dijkstra_path_length(graph, sources, cutoff=self.branch_first)
+        return {v for v in targets if v in near}
 
     def _live_targets(self, targets: set[int]) -> set[int]:
         """The frontier robots toward which fewer than ``target_tries`` trips of this cycle
@@ -708,6 +747,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         logger.info("APGVGCC %d closed: %s", cycle, self.history[-1])
         self.stage += 1
         self.stage_set = set(res.frontier)
+        self.frontier_start = set(res.frontier)
+        self.branch_ends = self._branch_ends(set(res.frontier), set(self.kept), adj)  # after the clean-up
         self._stop_yield(out, set(self.kept) | self.stage_set)
         self.old_frontier_edges = set(res.frontier_edges)
         self.back_sides = set(res.back_sides)

@@ -24,8 +24,9 @@ descriptions in :mod:`swarm_maps.catalogue` and the scenario files; "simple-entr
 30 m × 16 m floor with ten rooms, doors and a corridor loop round two blocks.
 
 Usage: ``python benchmarks/mapping.py [--only mapping-quick|mapping-loop|mapping-simple|mapping-office|open-rect|structured]
-[--max-ticks N] [--seed S | --seeds 1,2,3] [--progress N] [--no-codec] [--set KEY=VALUE ...]`` (``--progress``: a line on stderr every N ticks, to
-measure ticks/s of a long run).
+[--max-ticks N] [--seed S | --seeds 1,2,3] [--progress N] [--no-codec] [--picture DIR] [--set KEY=VALUE ...]``
+(``--progress``: a line on stderr every N ticks, to measure ticks/s of a long run;
+``--picture``: a PNG of each finished map).
 """
 
 from __future__ import annotations
@@ -100,11 +101,34 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     beyond = Counter((roles or {}).get(str(r), "?") for r, d in zip(kept, dist) if d > r_v)
     return {"beta0": beta0, "beta1": beta1, "hole_loops": loops, "max_axis_dist": far / r_v,
             "beyond_r_v": sum(beyond.values()),
-            "beyond_roles": " ".join(f"{k}:{v}" for k, v in sorted(beyond.items())) or "-"}
+            "beyond_roles": " ".join(f"{k}:{v}" for k, v in sorted(beyond.items())) or "-",
+            "_dist": dict(zip(kept, dist)), "_edges": list(graph.edges()), "_axis": axis}
+
+
+ROLE_COLOURS = {"gvg": (200, 0, 200), "link": (240, 150, 0), "stitch": (0, 150, 0), "frontier": (0, 170, 200)}
+FAR_COLOUR = (230, 0, 0)
+AXIS_COLOUR = (170, 170, 170)
+
+
+def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], roles: dict[str, str],
+             topo: dict[str, Any], r_v: float) -> None:
+    """PNG of the finished map: the free space's medial axis (grey), the kept robots at
+    their true positions by role (GVG magenta, link orange, stitch green, frontier cyan;
+    red: farther than r_v from the medial axis) and their Rips links (magenta)."""
+    from swarm_maps.render import render_png
+
+    axis = topo["_axis"]
+    pts = np.vstack([axis.reshape(-1, 2), np.array([xy[r] for r in kept]).reshape(-1, 2)])
+    colours = [AXIS_COLOUR] * len(axis) + [
+        FAR_COLOUR if topo["_dist"][r] > r_v else ROLE_COLOURS.get(roles.get(str(r), ""), (0, 0, 0)) for r in kept]
+    index = {r: len(axis) + k for k, r in enumerate(kept)}
+    edges = np.array([(index[a], index[b]) for a, b in topo["_edges"]], dtype=int).reshape(-1, 2)
+    render_png(world_map, path, pts, edges, point_colors=colours, edge_colors=(200, 0, 200),
+               point_px=[1] * len(axis) + [4] * len(kept))
 
 
 def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0,
-            codec: bool = True) -> dict:
+            codec: bool = True, picture: str = "") -> dict:
     from coordinator.mapping.estimate import estimate_robots
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
@@ -129,6 +153,12 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
     from world_server.truth.hexpack import hex_packing_count
 
     topo["hex"] = int(hex_packing_count(run.map.area, float(sc["sensing"]["r_v"])))
+    if picture:
+        import os
+
+        os.makedirs(picture, exist_ok=True)
+        draw_map(os.path.join(picture, f"{name}-{run.map.name}-seed{seed}.png"), run.map, xy, summary["kept"],
+                 summary.get("kept_roles", {}), topo, float(sc["sensing"]["r_v"]))
     return {
         "scenario": name if "map.name" not in overrides else f"{name} ({overrides['map.name']})",
         "map": run.map.name, "holes": run.map.n_holes, "estimate": est.n,
@@ -153,6 +183,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="pass messages between behaviours and mission as objects, not through the wire codec "
                         "(about 4x faster on mapping-office; the codec round trip is lossless, so results are "
                         "the same: tests/unit/test_inproc_codec.py)")
+    p.add_argument("--picture", default="", metavar="DIR",
+                   help="draw each finished map to DIR/<scenario>-<map>-seed<seed>.png (medial axis grey; kept "
+                        "robots by role: GVG magenta, link orange, stitch green, frontier cyan; red: beyond r_v)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="scenario override for every run, e.g. mission.void=1.0 (repeatable)")
     args = p.parse_args(argv)
@@ -171,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.only and args.only != (ov.get("map.name") or name):
             continue
         for seed in ([int(x) for x in args.seeds.split(",")] if args.seeds else [args.seed]):
-            r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress, not args.no_codec)
+            r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress, not args.no_codec, args.picture)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
                 r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["beyond_r_v"], r["beyond_roles"], r["done"],

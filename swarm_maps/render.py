@@ -57,7 +57,7 @@ def render_image(
     discs: float | None = None,
     disc_color: Color = (200, 225, 255),
     size: int = 800,
-    point_px: int = 3,
+    point_px: int | Sequence[int] = 3,
     spots: bool = True,
 ) -> Image.Image:
     """The picture as a pillow Image (see :func:`render_png` for the parameters)."""
@@ -97,8 +97,11 @@ def render_image(
             (a, b) = px(seg.reshape(2, 2))
             draw.line([a, b], fill=col, width=2)
     if pts is not None:
-        for (x, y), col in zip(px(pts), _colors(point_colors, len(pts), (200, 30, 30))):
-            draw.ellipse([x - point_px, y - point_px, x + point_px, y + point_px], fill=col)
+        radii = [point_px] * len(pts) if isinstance(point_px, int) else list(point_px)
+        if len(radii) != len(pts):
+            raise ValueError(f"render: got {len(radii)} point sizes for {len(pts)} points; give one size or one per point")
+        for (x, y), col, r in zip(px(pts), _colors(point_colors, len(pts), (200, 30, 30)), radii):
+            draw.ellipse([x - r, y - r, x + r, y + r], fill=col)
     if spots:
         for name, p in world_map.spots.items():
             (x, y) = px(p)[0]
@@ -120,7 +123,7 @@ def render_png(
     discs: float | None = None,
     disc_color: Color = (200, 225, 255),
     size: int = 800,
-    point_px: int = 3,
+    point_px: int | Sequence[int] = 3,
     spots: bool = True,
 ) -> None:
     """Render ``world_map`` to the PNG file ``path`` (written atomically).
@@ -141,8 +144,8 @@ def render_png(
         Radius in metres of a light disc drawn under every point (visibility disks).
     size : int
         Longest side of the picture in pixels (default 800).
-    point_px : int
-        Dot radius in pixels.
+    point_px : int or list of int
+        Dot radius in pixels, for all points or one per point.
     spots : bool
         Whether to mark the map's named spots.
     """

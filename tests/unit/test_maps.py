@@ -209,3 +209,18 @@ def test_bad_json_file(tmp_path) -> None:
     p.write_text("{outer: }")
     with pytest.raises(MapError, match="not valid JSON"):
         load_map(str(p))
+
+
+def test_render_takes_one_dot_size_per_point_and_names_a_wrong_count(tmp_path):
+    import pytest
+
+    from swarm_maps.catalogue import CATALOGUE
+    from swarm_maps.render import render_image
+
+    m = CATALOGUE["quick-loop"][0]()
+    small = render_image(m, [[1, 1], [4, 3]], point_px=[1, 6], spots=False)
+    big = render_image(m, [[1, 1], [4, 3]], point_px=6, spots=False)
+    red = lambda img: sum(1 for p in img.getdata() if p == (200, 30, 30))  # noqa: E731
+    assert 0 < red(small) < red(big)
+    with pytest.raises(ValueError, match="3 point sizes for 2 points"):
+        render_image(m, [[1, 1], [4, 3]], point_px=[1, 2, 3])

@@ -452,9 +452,11 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         Trips otherwise go to the frontier robot nearest the farthest free robot, so a later
         cycle spreads its few robots in a band one row deep along the whole of 𝒦^i
         (mapping-simple seed 1, cycles 4-9): in a band every robot is next to a wall or to
-        𝒦^i, the band's GVG is no GVG, and the stitch keeps nearly all of 𝒦^i - robots the
-        later cycles run short of, on the line where the frontier happened to run. Grown
-        from the branch ends, a cycle's robots go on where the map goes on.
+        𝒦^i, the band's GVG is no GVG, and the map there is made of the bands' stitches and
+        frontiers, on the line where the frontier happened to run. Grown from the branch
+        ends, a cycle's robots go on where the map goes on. Measured on mapping-simple seed
+        1 with h = 2: no better (β1 = 2, 28 robots beyond r_v against 25; by cycle 4 too few
+        robots are free to grow anything), so it is off by default.
         """
         anchors = self.branch_ends | ((self.stage_set or set()) - self.frontier_start)
         graph = self._graph(whole)

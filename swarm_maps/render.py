@@ -156,6 +156,7 @@ def render_png(
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
+        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; the file is a result to share
         with os.fdopen(fd, "wb") as fh:
             img.save(fh, format="PNG")
         os.replace(tmp, target)

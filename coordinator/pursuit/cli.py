@@ -47,6 +47,7 @@ def _atomic_write(path: str, data: bytes) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
+        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; the file is a result to share
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.replace(tmp, target)

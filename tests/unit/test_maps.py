@@ -224,3 +224,14 @@ def test_render_takes_one_dot_size_per_point_and_names_a_wrong_count(tmp_path):
     assert 0 < red(small) < red(big)
     with pytest.raises(ValueError, match="3 point sizes for 2 points"):
         render_image(m, [[1, 1], [4, 3]], point_px=[1, 2, 3])
+
+
+def test_a_rendered_png_is_readable_by_others(tmp_path):
+    """The atomic write goes through mkstemp, whose files are 0600; a picture is a result."""
+    import os
+
+    from swarm_maps.catalogue import CATALOGUE
+    from swarm_maps.render import render_png
+
+    render_png(CATALOGUE["quick-loop"][0](), tmp_path / "m.png")
+    assert os.stat(tmp_path / "m.png").st_mode & 0o044 == 0o044

@@ -113,7 +113,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     untouched loops of the history of up to this many links are pockets of floor; keep it
     below the smallest obstacle's perimeter over r_v).
 
-    Options measured and left off (figures in the README): ``hold_points`` (obstacle
+    Options measured and left off (figures in docs/mapping-rounds.md): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),
     ``covered_points`` (0; 1: touch points that the layout puts inside a triangle of places
     that stood together are dropped as layout errors), ``map_loops`` (0; 1: a loop the map
@@ -157,7 +157,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     ``squeeze`` (0; 1: when Λ runs out with 𝒦 left, the frontier's knots are thinned and
     their robots go on as Λ, :meth:`_squeeze`), ``gap_first`` (0 = off; N: frontier robots
     at most N layout links apart whose path through the map is over ``gap_ratio``, 4,
-    times longer go first, :meth:`_gap_ends`). Figures of the last three in the README.
+    times longer go first, :meth:`_gap_ends`). Figures of the last three in docs/mapping-rounds.md.
     """
 
     def __init__(self, config: Mapping[str, Any], robot_ids: list[int], rng: np.random.Generator) -> None:

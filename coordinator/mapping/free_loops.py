@@ -95,6 +95,10 @@ class PlacementHistory:
         """(links, places with touch): changes whenever the layout or the points could."""
         return len(self._edges), sum(1 for d in self.touch.values() if d)
 
+    def places(self) -> set[Place]:
+        """The places that have a mutual link so far."""
+        return {p for e in self._edges for p in e}
+
     def graph(self) -> nx.Graph:
         """Places and their mutual links."""
         g = nx.Graph()

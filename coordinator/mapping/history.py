@@ -251,9 +251,10 @@ class PlaceHistoryMixin:
             self._triangle_cache = None
         return self._layout_cache
 
-    def _covered_before(self, probes: Mapping[Any, tuple[float, float]]) -> set[Any]:
+    def _covered_before(self, probes: Mapping[Any, tuple[float, float]], among: set | None = None) -> set[Any]:
         """The keys of the layout points in ``probes`` that lie inside a triangle of places
-        that all saw each other: floor the swarm has covered at some time.
+        that all saw each other: floor the swarm has covered at some time. With ``among``,
+        only triangles whose three places are in it count (the places of earlier cycles).
 
         >>> import math
         >>> from coordinator.mapping.free_loops import PlacementHistory
@@ -269,12 +270,17 @@ class PlaceHistoryMixin:
         >>> outside = (2 * xy[(1, 0)][0] - inside[0], 2 * xy[(1, 0)][1] - inside[1])
         >>> sorted(m._covered_before({"in": inside, "out": outside}))
         ['in']
+        >>> sorted(m._covered_before({"in": inside}, among={(0, 0), (1, 0)}))
+        []
         """
         history, xy = self._layout()
         if self._triangle_cache is None:
             tri = [t for t in graph_triangles(history) if all(v in xy for v in t)]
             self._triangle_cache = np.array([[xy[v] for v in t] for t in tri], dtype=float).reshape(-1, 3, 2)
+            self._triangle_places = tri
         T = self._triangle_cache
+        if among is not None and len(T):
+            T = T[np.array([all(v in among for v in t) for t in self._triangle_places], dtype=bool)]
         if not len(T) or not probes:
             return set()
         a, b, c = T[:, 0], T[:, 1], T[:, 2]

@@ -128,6 +128,13 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     frontier side whose new triangle lies in floor covered in an earlier cycle, by the
     placement history's layout, is not frontier; needs ``free_loops``; the mapping-loop,
     -simple and -office scenarios turn it on, with the behaviour's ``scale_eps`` at 0.08 m),
+    ``blocked_fails`` (1: a placement found blocked, whose side goes to 𝒪, counts as a
+    failed trip of its robot toward ``max_failures``; 0: it does not - the robot stands at
+    the wall unhurt; mapping-simple seed 1 ended with five robots given up at walls this way
+    and the last loop four robots short), ``covered_since`` ("any": every triangle of the history counts for ``covered_back``;
+    "earlier": only triangles of places recorded before the cycle began - a robot whose
+    placement this cycle was blocked stood there a while, and its triangle dropped the
+    sides beside it, structured seed 1's west corridor),
     ``rehold`` (1: a free robot held for a loop is held again in later cycles even after
     the map's clean-up dropped it; 0: once dropped it may go. mapping-simple seed 1 with 1
     stops at cycle 8 with 16 free robots held and dropped cycle after cycle and the bottom
@@ -171,6 +178,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.final_tip_rule = _one_of(m, "final_tips", ("corners", "all"))
         self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal"))
         self.max_failures = int(m.get("max_failures", 3))
+        self.blocked_fails = bool(m.get("blocked_fails", 1))
         self.parallel = max(1, int(m.get("trips", 1)))
         self.trip_gap = int(m.get("trip_gap", 2))
         self.seed_wave = bool(m.get("seed_wave", 0))
@@ -240,7 +248,10 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self._layout_key: tuple[int, int] | None = None
         self._layout_cache: tuple[Any, dict] | None = None
         self._triangle_cache: np.ndarray | None = None
+        self._triangle_places: list[tuple] = []
         self.covered_back = bool(m.get("covered_back", 0))
+        self.covered_since = _one_of(m, "covered_since", ("any", "earlier"))
+        self.places_at_start: set | None = None  # history places as the cycle began (covered_since)
         self._evidence_cache: tuple[dict, Any, list[int]] | None = None
         self.g_all: dict[int, float] = {}
         self.tips: set[int] = set()
@@ -323,7 +334,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             # the new triangle's centre: the apex itself is often where a robot stood, a
             # corner of the old triangles rather than inside one
             probes[h.key] = ((pv[0] + pw[0] + apex[0]) / 3, (pv[1] + pw[1] + apex[1]) / 3)
-        behind = self._covered_before(probes)
+        among = self.places_at_start if self.covered_since == "earlier" else None
+        behind = self._covered_before(probes, among)
         if behind:
             logger.debug("cycle %d: %d frontier sides face floor covered before: %s", self.stage, len(behind), sorted(behind))
         return [h for h in sides if h.key not in behind]
@@ -750,6 +762,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.stage += 1
         self.stage_set = set(res.frontier)
         self.frontier_start = set(res.frontier)
+        self.places_at_start = self.places.places()
         self.branch_ends = self._branch_ends(set(res.frontier), set(self.kept), adj)  # after the clean-up
         self._stop_yield(out, set(self.kept) | self.stage_set)
         self.old_frontier_edges = set(res.frontier_edges)

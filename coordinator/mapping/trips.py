@@ -190,7 +190,8 @@ class TripsMixin:
             o = self.obs.get(t)
             if o is not None and o.status == "stuck" and o.info.get("blocked", 0.0) > 0.0:
                 self.marks.add(side.key)
-                self.failures[t] += 1
+                if self.blocked_fails:  # the side goes to 𝒪 either way; the robot is unhurt
+                    self.failures[t] += 1
                 continue
             assert self.stage_set is not None
             self.stage_set.add(t)

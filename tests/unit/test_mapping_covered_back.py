@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from coordinator.coverage.deployment_angle import Deployment
 from coordinator.coverage.fence import HalfEdge
@@ -29,8 +30,9 @@ def _side(i: int, j: int) -> HalfEdge:
     return HalfEdge(i, j, 1, d, "frontier", "frontier")
 
 
-def _mission(covered_back: int) -> MappingMission:
-    cfg = {"mission": {"covered_back": covered_back}, "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+def _mission(covered_back: int, since: str = "any") -> MappingMission:
+    cfg = {"mission": {"covered_back": covered_back, "covered_since": since},
+           "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
     m = MappingMission(cfg, list(range(4)), np.random.default_rng(0))
     # all four stood together (robots 0, 1, 2 above the edge 0-1, robot 3 below) ...
     links = {0: [1, 2, 3], 1: [0, 2, 3], 2: [0, 1], 3: [0, 1]}
@@ -47,3 +49,25 @@ def test_the_side_towards_the_left_robot_is_dropped_and_the_outer_side_stays():
     assert [h.key for h in m._drop_covered_before([up, out])] == [out.key]
     # switched off: both stay
     assert len(_mission(0)._drop_covered_before([up, out])) == 2
+
+
+def test_covered_since_earlier_counts_only_the_places_of_earlier_cycles():
+    # robot 2's place was recorded before the cycle began: its triangle still drops the side
+    m = _mission(1, "earlier")
+    m.places_at_start = m.places.places()
+    up, out = _side(0, 1), _side(1, 3)
+    assert [h.key for h in m._drop_covered_before([up, out])] == [out.key]
+    # robot 2 stood there only during this cycle (a blocked placement, then it left): the
+    # side beside it is frontier again
+    m = _mission(1, "earlier")
+    m.places_at_start = m.places.places() - {(2, 0)}
+    assert [h.key for h in m._drop_covered_before([up, out])] == [up.key, out.key]
+    # "any" (the default) counts it
+    m = _mission(1)
+    m.places_at_start = m.places.places() - {(2, 0)}
+    assert [h.key for h in m._drop_covered_before([up, out])] == [out.key]
+
+
+def test_covered_since_names_the_field_when_bad():
+    with pytest.raises(ValueError, match="mission.covered_since"):
+        _mission(1, "later")

@@ -131,3 +131,20 @@ def test_crowd_sends_the_path_round_a_pile():
         m = mission(1)
         m.crowd = crowd
         assert m._farthest_path(whole, {50}, {0}, set()) == path, name
+
+
+def test_blocked_fails_off_marks_the_side_but_keeps_the_robot_in_play():
+    def side(i: int, j: int) -> HalfEdge:
+        return HalfEdge(i, j, 1, None, "frontier", "frontier")  # type: ignore[arg-type] - not read here
+
+    out = type("Out", (), {"tasks": []})()
+    for flag, failures in ((1, 1), (0, 0)):
+        cfg = {"mission": {"trips": 1, "blocked_fails": flag}, "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+        m = MappingMission(cfg, list(range(40)), np.random.default_rng(0))
+        m.stage, m.stage_set, m.free = 2, {0, 6}, {22}
+        m.trips = [{"robot": 22, "v": 6, "w": 5, "side": side(5, 6), "direct": True}]
+        m.phase, m.phase_tick, m.tick = "visiting", 0, 1
+        m.obs = {22: _obs(22, "stuck", blocked=True)}
+        m._phase_visiting(2, out)
+        assert side(5, 6).key in m.marks and 22 in m.free and 22 not in m.stage_set
+        assert m.failures[22] == failures

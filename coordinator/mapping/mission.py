@@ -128,13 +128,18 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     frontier side whose new triangle lies in floor covered in an earlier cycle, by the
     placement history's layout, is not frontier; needs ``free_loops``; the mapping-loop,
     -simple and -office scenarios turn it on, with the behaviour's ``scale_eps`` at 0.08 m),
-    ``blocked_fails`` (1: a placement found blocked, whose side goes to 𝒪, counts as a
+    ``forget_marks`` (0; 1: a free robot setting off on its trip takes the sides marked
+    blocked with it out of the marks: they were its old place's, and keyed by robot IDs
+    they would wall off its new one), ``blocked_fails`` (1: a placement found blocked, whose side goes to 𝒪, counts as a
     failed trip of its robot toward ``max_failures``; 0: it does not - the robot stands at
-    the wall unhurt; mapping-simple seed 1 ended with five robots given up at walls this way
-    and the last loop four robots short), ``covered_since`` ("any": every triangle of the history counts for ``covered_back``;
-    "earlier": only triangles of places recorded before the cycle began - a robot whose
-    placement this cycle was blocked stood there a while, and its triangle dropped the
-    sides beside it, structured seed 1's west corridor),
+    the wall unhurt. mapping-simple seed 1 ended with five robots given up at walls this
+    way and its last loop four robots short; with 0 it passes (β1 = 3, 75 kept, 2.09 r_v)
+    but seeds 2 and 5 fail, 4 is unchanged and 6 still fails: off), ``covered_since``
+    ("any": every triangle of the history counts for ``covered_back``; "earlier": only
+    triangles of places recorded before the cycle began. structured seed 1's west corridor
+    was lost when the triangle of a robot whose placement there was blocked dropped the
+    side beside it; with "earlier" that side stays frontier, but the run goes elsewhere and
+    maps one loop of four instead of two, seed 2 two as before: "any"),
     ``rehold`` (1: a free robot held for a loop is held again in later cycles even after
     the map's clean-up dropped it; 0: once dropped it may go. mapping-simple seed 1 with 1
     stops at cycle 8 with 16 free robots held and dropped cycle after cycle and the bottom
@@ -179,6 +184,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal"))
         self.max_failures = int(m.get("max_failures", 3))
         self.blocked_fails = bool(m.get("blocked_fails", 1))
+        self.forget_marks = bool(m.get("forget_marks", 0))
         self.parallel = max(1, int(m.get("trips", 1)))
         self.trip_gap = int(m.get("trip_gap", 2))
         self.seed_wave = bool(m.get("seed_wave", 0))

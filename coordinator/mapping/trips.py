@@ -107,6 +107,12 @@ class TripsMixin:
             w = oriented(side, v)[0]
             self.trips.append({"robot": t, "v": v, "w": w, "side": side, "direct": len(path) <= 2})
             self.unholdable.discard(t)  # it leaves for a new place
+            if self.forget_marks:
+                # the blocked sides it made with its old neighbours belong to its old place;
+                # keyed by robot IDs they would wall off its new one (structured seed 1 with
+                # 90 robots: a side blocked in cycle 1 in the bottom-right corner closed the
+                # west corridor in cycle 2, where the same two robots stood side by side)
+                self.marks = {k for k in self.marks if t not in k[:2]}
             self.yielding.discard(t)  # its trip's task replaces the hold
             if len(path) > 2:
                 chain = tuple(((r, 0.0),) for r in path[1:])

@@ -148,3 +148,20 @@ def test_blocked_fails_off_marks_the_side_but_keeps_the_robot_in_play():
         m._phase_visiting(2, out)
         assert side(5, 6).key in m.marks and 22 in m.free and 22 not in m.stage_set
         assert m.failures[22] == failures
+
+
+def test_forget_marks_drops_the_blocked_sides_of_a_robot_that_leaves_its_place():
+    from coordinator.coverage.deployment_angle import Deployment
+
+    dep = Deployment(5, 6, 1, math.pi / 3, -math.pi / 3, None, None, 0.0, 0.0, None)
+    side = HalfEdge(5, 6, 1, dep, "frontier", "frontier")
+    out = type("Out", (), {"tasks": []})()
+    for flag in (0, 1):
+        cfg = {"mission": {"forget_marks": flag}, "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
+        m = MappingMission(cfg, list(range(40)), np.random.default_rng(0))
+        m.stage, m.stage_set, m.free = 2, set(ROW), {22}
+        m.marks = {(20, 22, 1), (21, 22, -1), (3, 4, 1)}  # 22's old sides, and one of others
+        m._start_trips(1, out, [[22, 21, 20, 6]], [side], {}, swarm())
+        assert m.phase == "travelling" and [t["robot"] for t in m.trips] == [22]
+        expected = {(3, 4, 1)} if flag else {(20, 22, 1), (21, 22, -1), (3, 4, 1)}
+        assert m.marks == expected

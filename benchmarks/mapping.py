@@ -114,7 +114,15 @@ def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], r
              topo: dict[str, Any], r_v: float) -> None:
     """PNG of the finished map: the free space's medial axis (grey), the kept robots at
     their true positions by role (GVG magenta, link orange, stitch green, frontier cyan;
-    red: farther than r_v from the medial axis) and their Rips links (magenta)."""
+    red: farther than r_v from the medial axis), their Rips links (magenta) and the Rips
+    triangles (light pink: a loop left white bounds no triangles, one β1 counts); beside it
+    a JSON of the same (positions, roles, distances, links, triangles), written atomically."""
+    import json
+    import os
+    import tempfile
+
+    import networkx as nx
+
     from swarm_maps.render import render_png
 
     axis = topo["_axis"]
@@ -123,8 +131,25 @@ def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], r
         FAR_COLOUR if topo["_dist"][r] > r_v else ROLE_COLOURS.get(roles.get(str(r), ""), (0, 0, 0)) for r in kept]
     index = {r: len(axis) + k for k, r in enumerate(kept)}
     edges = np.array([(index[a], index[b]) for a, b in topo["_edges"]], dtype=int).reshape(-1, 2)
+    graph = nx.Graph(list(topo["_edges"]))
+    tris = sorted(tuple(sorted(c)) for c in nx.enumerate_all_cliques(graph) if len(c) == 3)
     render_png(world_map, path, pts, edges, point_colors=colours, edge_colors=(200, 0, 200),
-               point_px=[1] * len(axis) + [4] * len(kept))
+               point_px=[1] * len(axis) + [4] * len(kept),
+               triangles=np.array([[index[v] for v in t] for t in tris], dtype=int).reshape(-1, 3))
+    doc = {"r_v": r_v, "robots": {str(r): {"xy": [float(c) for c in xy[r]], "role": roles.get(str(r), ""),
+                                           "axis_dist": float(topo["_dist"][r])} for r in kept},
+           "links": sorted([min(a, b), max(a, b)] for a, b in topo["_edges"]), "triangles": [list(t) for t in tris]}
+    target = os.path.splitext(path)[0] + ".json"
+    fd, tmp = tempfile.mkstemp(prefix=".map.", suffix=".tmp", dir=os.path.dirname(target) or ".")
+    try:
+        os.chmod(tmp, 0o644)
+        with os.fdopen(fd, "w") as fh:
+            json.dump(doc, fh, indent=1)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0,
@@ -185,7 +210,8 @@ def main(argv: list[str] | None = None) -> int:
                         "the same: tests/unit/test_inproc_codec.py)")
     p.add_argument("--picture", default="", metavar="DIR",
                    help="draw each finished map to DIR/<scenario>-<map>-seed<seed>.png (medial axis grey; kept "
-                        "robots by role: GVG magenta, link orange, stitch green, frontier cyan; red: beyond r_v)")
+                        "robots by role: GVG magenta, link orange, stitch green, frontier cyan; red: beyond r_v; "
+                        "Rips triangles light pink, so an unfilled loop shows white), and the kept map as .json beside it")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="scenario override for every run, e.g. mission.void=1.0 (repeatable)")
     args = p.parse_args(argv)

@@ -59,6 +59,8 @@ def render_image(
     size: int = 800,
     point_px: int | Sequence[int] = 3,
     spots: bool = True,
+    triangles: ArrayLike | None = None,
+    triangle_color: Color = (245, 215, 245),
 ) -> Image.Image:
     """The picture as a pillow Image (see :func:`render_png` for the parameters)."""
     xmin, ymin, xmax, ymax = world_map.bounds
@@ -80,6 +82,12 @@ def render_image(
         for x, y in px(pts):
             r = discs * scale
             draw.ellipse([x - r, y - r, x + r, y + r], fill=disc_color)
+    if triangles is not None:
+        t = np.asarray(triangles)
+        if pts is None or t.size and (t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer)):
+            raise ValueError("render: triangles must be (K, 3) index triples into points")
+        for tri in t.reshape(-1, 3):
+            draw.polygon(px(pts[tri]), fill=triangle_color)
     for hole in world_map.holes:
         draw.polygon(px(hole), fill=OBSTACLE)
     for ring in (world_map.outer, *world_map.holes):
@@ -125,6 +133,8 @@ def render_png(
     size: int = 800,
     point_px: int | Sequence[int] = 3,
     spots: bool = True,
+    triangles: ArrayLike | None = None,
+    triangle_color: Color = (245, 215, 245),
 ) -> None:
     """Render ``world_map`` to the PNG file ``path`` (written atomically).
 
@@ -148,10 +158,16 @@ def render_png(
         Dot radius in pixels, for all points or one per point.
     spots : bool
         Whether to mark the map's named spots.
+    triangles : (K, 3) int array, optional
+        Index triples into ``points`` drawn as filled triangles under the edges (the
+        2-simplices of a complex: a loop that bounds no triangles stays unfilled).
+    triangle_color : colour
+        Their fill.
     """
     img = render_image(
         world_map, points, edges, point_colors=point_colors, edge_colors=edge_colors, discs=discs,
-        disc_color=disc_color, size=size, point_px=point_px, spots=spots,
+        disc_color=disc_color, size=size, point_px=point_px, spots=spots, triangles=triangles,
+        triangle_color=triangle_color,
     )
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)

@@ -220,7 +220,7 @@ def test_render_takes_one_dot_size_per_point_and_names_a_wrong_count(tmp_path):
     m = CATALOGUE["quick-loop"][0]()
     small = render_image(m, [[1, 1], [4, 3]], point_px=[1, 6], spots=False)
     big = render_image(m, [[1, 1], [4, 3]], point_px=6, spots=False)
-    red = lambda img: sum(1 for p in img.getdata() if p == (200, 30, 30))  # noqa: E731
+    red = lambda img: int((np.asarray(img) == (200, 30, 30)).all(axis=-1).sum())  # noqa: E731
     assert 0 < red(small) < red(big)
     with pytest.raises(ValueError, match="3 point sizes for 2 points"):
         render_image(m, [[1, 1], [4, 3]], point_px=[1, 2, 3])
@@ -235,3 +235,20 @@ def test_a_rendered_png_is_readable_by_others(tmp_path):
 
     render_png(CATALOGUE["quick-loop"][0](), tmp_path / "m.png")
     assert os.stat(tmp_path / "m.png").st_mode & 0o044 == 0o044
+
+
+def test_render_fills_the_triangles_it_is_given_and_names_bad_ones():
+    import pytest
+
+    from swarm_maps.catalogue import CATALOGUE
+    from swarm_maps.render import render_image
+
+    m = CATALOGUE["quick-loop"][0]()
+    pts = [[0.3, 0.3], [1.3, 0.3], [0.8, 1.2]]
+    tint = (245, 215, 245)
+    filled = render_image(m, pts, triangles=[[0, 1, 2]], spots=False)
+    bare = render_image(m, pts, spots=False)
+    count = lambda img: int((np.asarray(img) == tint).all(axis=-1).sum())  # noqa: E731
+    assert count(filled) > 100 and count(bare) == 0
+    with pytest.raises(ValueError, match="index triples"):
+        render_image(m, pts, triangles=[[0, 1]])

@@ -132,9 +132,9 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     blocked with it out of the marks: they were its old place's, and keyed by robot IDs
     they would wall off its new one. mapping-simple turns it on: seeds 1-7 pass 5 of 7
     either way; mapping-loop 10 of 11 and mapping-quick seeds 1-10 8 of 10 with it too,
-    seeds 11-20 7 of 10 instead of 8), ``blocked_fails`` (1: a placement found blocked, whose side goes to 𝒪, counts as a
-    failed trip of its robot toward ``max_failures``; 0: it does not - the robot stands at
-    the wall unhurt. mapping-simple seed 1 ended with five robots given up at walls this
+    seeds 11-20 7 of 10 instead of 8), ``blocked_fails`` (1: a placement found blocked,
+    whose side goes to 𝒪, counts as a failed trip of its robot toward ``max_failures``;
+    0: it does not - the robot stands at the wall unhurt. mapping-simple seed 1 ended with five robots given up at walls this
     way and its last loop four robots short; with 0 it passes (β1 = 3, 75 kept, 2.09 r_v)
     but seeds 2 and 5 fail, 4 is unchanged and 6 still fails: off), ``covered_since``
     ("any": every triangle of the history counts for ``covered_back``; "earlier": only

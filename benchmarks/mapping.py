@@ -117,13 +117,13 @@ def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], r
     red: farther than r_v from the medial axis), their Rips links (magenta) and the Rips
     triangles (light pink: a loop left white bounds no triangles, one β1 counts); beside it
     a JSON of the same (positions, roles, distances, links, triangles), written atomically."""
-    import json
     import os
-    import tempfile
+    from pathlib import Path
 
     import networkx as nx
 
     from swarm_maps.render import render_png
+    from world_server.node import write_json_atomic
 
     axis = topo["_axis"]
     pts = np.vstack([axis.reshape(-1, 2), np.array([xy[r] for r in kept]).reshape(-1, 2)])
@@ -139,17 +139,7 @@ def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], r
     doc = {"r_v": r_v, "robots": {str(r): {"xy": [float(c) for c in xy[r]], "role": roles.get(str(r), ""),
                                            "axis_dist": float(topo["_dist"][r])} for r in kept},
            "links": sorted([min(a, b), max(a, b)] for a, b in topo["_edges"]), "triangles": [list(t) for t in tris]}
-    target = os.path.splitext(path)[0] + ".json"
-    fd, tmp = tempfile.mkstemp(prefix=".map.", suffix=".tmp", dir=os.path.dirname(target) or ".")
-    try:
-        os.chmod(tmp, 0o644)
-        with os.fdopen(fd, "w") as fh:
-            json.dump(doc, fh, indent=1)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_json_atomic(Path(os.path.splitext(path)[0] + ".json"), doc)
 
 
 def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progress: int = 0,

@@ -134,8 +134,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     either way; mapping-loop 10 of 11 and mapping-quick seeds 1-10 8 of 10 with it too,
     seeds 11-20 7 of 10 instead of 8), ``blocked_fails`` (1: a placement found blocked,
     whose side goes to 𝒪, counts as a failed trip of its robot toward ``max_failures``;
-    0: it does not - the robot stands at the wall unhurt. mapping-simple seed 1 ended with five robots given up at walls this
-    way and its last loop four robots short; with 0 it passes (β1 = 3, 75 kept, 2.09 r_v)
+    0: it does not - the robot stands at the wall unhurt. mapping-simple seed 1 ended
+    with five robots given up at walls this way and its last loop four robots short; with 0 it passes (β1 = 3, 75 kept, 2.09 r_v)
     but seeds 2 and 5 fail, 4 is unchanged and 6 still fails: off), ``covered_since``
     ("any": every triangle of the history counts for ``covered_back``; "earlier": only
     triangles of places recorded before the cycle began. structured seed 1's west corridor

@@ -102,7 +102,8 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     return {"beta0": beta0, "beta1": beta1, "hole_loops": loops, "max_axis_dist": far / r_v,
             "beyond_r_v": sum(beyond.values()),
             "beyond_roles": " ".join(f"{k}:{v}" for k, v in sorted(beyond.items())) or "-",
-            "_dist": dict(zip(kept, dist)), "_edges": list(graph.edges()), "_axis": axis}
+            "_dist": dict(zip(kept, dist)), "_edges": list(graph.edges()), "_axis": axis,
+            "_triangles": sorted(tuple(sorted(t)) for t in tri)}
 
 
 ROLE_COLOURS = {"gvg": (200, 0, 200), "link": (240, 150, 0), "stitch": (0, 150, 0), "frontier": (0, 170, 200)}
@@ -120,8 +121,6 @@ def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], r
     import os
     from pathlib import Path
 
-    import networkx as nx
-
     from swarm_maps.render import render_png
     from world_server.node import write_json_atomic
 
@@ -131,8 +130,7 @@ def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], r
         FAR_COLOUR if topo["_dist"][r] > r_v else ROLE_COLOURS.get(roles.get(str(r), ""), (0, 0, 0)) for r in kept]
     index = {r: len(axis) + k for k, r in enumerate(kept)}
     edges = np.array([(index[a], index[b]) for a, b in topo["_edges"]], dtype=int).reshape(-1, 2)
-    graph = nx.Graph(list(topo["_edges"]))
-    tris = sorted(tuple(sorted(c)) for c in nx.enumerate_all_cliques(graph) if len(c) == 3)
+    tris = topo["_triangles"]
     render_png(world_map, path, pts, edges, point_colors=colours, edge_colors=(200, 0, 200),
                point_px=[1] * len(axis) + [4] * len(kept),
                triangles=np.array([[index[v] for v in t] for t in tris], dtype=int).reshape(-1, 3))

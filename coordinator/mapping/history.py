@@ -345,11 +345,13 @@ class PlaceHistoryMixin:
         self.unholdable |= dropped & self.held
         self.held -= dropped
 
-    def _open_free_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset()) -> None:
+    def _open_free_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset(),
+                         keep: set[int] | None = None) -> None:
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`);
-        the ``frontier`` robots count as part of the map and stay."""
+        the ``frontier`` robots count as part of the map and stay (``keep``: see
+        :meth:`_open_covered_loops`)."""
         if self.loop_evidence == "history":
-            self._open_covered_loops(whole, frontier)
+            self._open_covered_loops(whole, frontier, keep)
             return
         ev = self._evidence()
         if ev is None:
@@ -374,10 +376,20 @@ class PlaceHistoryMixin:
         self._drop_from_map({r for r, p in where.items() if p not in left and r in self.kept},
                             "map: robots on loops round free space dropped", "free_loops")
 
-    def _open_covered_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset()) -> None:
+    def _open_covered_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset(),
+                            keep: set[int] | None = None) -> None:
         """Drop map robots, lowest ``g`` first, while each drop keeps the map's β0, lowers
         its β1 and keeps the rank of its loops in the covered floor's H1
-        (:mod:`coordinator.mapping.covered_loops`); the ``frontier`` robots stay."""
+        (:mod:`coordinator.mapping.covered_loops`); the ``frontier`` robots stay.
+
+        With ``keep`` (the finished map's clean-up, ``final_cut``): a drop that splits
+        pieces off the map is taken too when no split-off piece holds a robot of ``keep``
+        or of the frontier; those pieces go with it. Such a piece is a dead end the final
+        prune would take anyway (``final_tips = "corners"``: no concave corner at its end),
+        and a floor loop whose every robot carries one could not be opened one robot at a
+        time (mapping-office seed 1: two robots on a pocket at the corridor's corner, each
+        with a one-robot spur to the wall).
+        """
         members = set(self.kept) | set(frontier)
         sub, floor = self._on_floor(self._graph(whole).subgraph(members))
         where = {(r, self.place.get(r, 0)): r for r in members}
@@ -385,16 +397,38 @@ class PlaceHistoryMixin:
         beta0, beta1 = betti(sub)
         rank = floor.loop_rank(sub)
         frozen = {p for p, r in where.items() if r in frontier}
+        anchors = frozen | {p for p, r in where.items() if keep is not None and r in keep}
         changed = True
         while changed and beta1 > rank:
             changed = False
             for p in sorted(current - frozen, key=lambda q: (self.g_all.get(where[q], 0.0), q)):
-                trial = sub.subgraph(current - {p})
+                gone = {p}
+                trial = sub.subgraph(current - gone)
                 b0, b1 = betti(trial)
+                if b0 != beta0 and keep is not None:
+                    gone |= self._spurs(sub.subgraph(current), p, anchors)
+                    trial = sub.subgraph(current - gone)
+                    b0, b1 = betti(trial)
                 if b0 != beta0 or b1 >= beta1 or floor.loop_rank(trial) < rank:
                     continue
-                current, beta1, changed = current - {p}, b1, True
+                current, beta1, changed = current - gone, b1, True
                 break
         logger.info("map: %d loops of the map, %d round floor the swarm never covered", betti(sub)[1], rank)
         self._drop_from_map({where[p] for p in set(sub) - current if where[p] in self.kept},
                             "map: robots on loops round covered floor dropped", "free_loops")
+
+    @staticmethod
+    def _spurs(graph: nx.Graph, p: Any, anchors: set) -> set:
+        """The pieces that removing ``p`` splits off ``graph``'s piece round it (all but the
+        largest), if none of them holds an anchor; else nothing.
+
+        >>> g = nx.Graph([(0, 1), (1, 2), (2, 0), (2, 3)])  # a triangle with a spur at 2
+        >>> sorted(PlaceHistoryMixin._spurs(g, 2, set())), PlaceHistoryMixin._spurs(g, 2, {3})
+        ([3], set())
+        """
+        around = nx.node_connected_component(graph, p) - {p}
+        pieces = sorted(nx.connected_components(graph.subgraph(around)), key=lambda c: (-len(c), min(map(repr, c))))
+        off = pieces[1:]
+        if any(c & anchors for c in off):
+            return set()
+        return set().union(*off) if off else set()

@@ -183,7 +183,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.order = _one_of(m, "order", ("farthest", "nearest"))
         self.tip_rule = _one_of(m, "tips", ("all", "corners"))
         self.final_tip_rule = _one_of(m, "final_tips", ("corners", "all"))
-        self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal"))
+        self.stitch_rule = _one_of(m, "stitch", ("tree", "minimal", "frontier"))
         self.max_failures = int(m.get("max_failures", 3))
         self.blocked_fails = bool(m.get("blocked_fails", 1))
         self.forget_marks = bool(m.get("forget_marks", 0))
@@ -247,6 +247,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.merge_rule = bool(m.get("merge_rule", 0))
         self.pocket_links = int(m.get("pocket_links", 0))
         self.loop_evidence = _one_of(m, "loop_evidence", ("layout", "history", "both"))
+        self.final_evidence = _one_of(m, "final_evidence", ("same", "layout", "history", "both"))
+        self.final_cut = bool(m.get("final_cut", 0))
         self._floor_key: tuple[int, int] | None = None
         self._floor_cache: Any = None
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
@@ -581,7 +583,18 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         """
         if self.final_pockets:
             self.pocket_links, self._floor_key = self.final_pockets, None
-        self._open_free_loops(whole)
+        during = self.loop_evidence
+        if self.final_evidence != "same":
+            self.loop_evidence = self.final_evidence
+        keep = None
+        if self.final_cut:  # the tips the final prune keeps; the rest of a spur goes anyway
+            keep = set(self.corner_tips) if self.final_tip_rule == "corners" else set(self.tips)
+            if not self.trim_frontier:
+                keep |= {r for r, (_, role) in self.kept.items() if role == "frontier"}
+        try:
+            self._open_free_loops(whole, keep=keep)
+        finally:
+            self.loop_evidence = during
 
     def _farthest_path(self, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                        obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -709,6 +722,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         res = close_stage(adj, R.triangles(), bearings, fence.obstacle_edges, sides,
                           self.old_frontier_edges, set(self.kept) | set(self.apgvg_prev), self.touch,
                           self.n_touch, self.gamma, context_adj=whole, minimal_stitch=self.stitch_rule == "minimal",
+                          stitch_to_frontier=self.stitch_rule == "frontier",
                           seeds=self.wave_prev if self.seed_wave else None)
         if self.seed_wave:
             wave = res.gvg.wavefront

@@ -101,6 +101,7 @@ def close_stage(
     gamma: float = GAMMA,
     context_adj: Mapping[int, Collection[int]] | None = None,
     minimal_stitch: bool = False,
+    stitch_to_frontier: bool = False,
     seeds: Mapping[int, tuple[float, int]] | None = None,
 ) -> StageClose:
     """APGVG^{i+1}, 𝒦^{i+1}, 𝒮^i and Λ^{i+1} of one cycle (Algorithm 6, lines 3–6).
@@ -131,6 +132,12 @@ def close_stage(
         Corner threshold of §4.2.1.
     minimal_stitch : bool
         𝒮^i as the least joins (``minimal`` of :func:`~coordinator.mapping.stitching.stitch`).
+    stitch_to_frontier : bool
+        With ``minimal_stitch``: 𝒦^{i+1} counts as a branch of the new side too, so each
+        component of 𝒦^i joins the old map to the new frontier by its least paths and not
+        by the whole chain that touches the old map. A stage without a GVG of its own (a
+        band one or two rows deep along a wide frontier) then keeps one path of 𝒦^i, not
+        all of 𝒦^i (``stitch = "frontier"`` of the mission).
     seeds : Mapping[int, tuple[float, int]], optional
         ``(g, label)`` of 𝒦^i's robots in the cycle before, for the wavefront
         (:func:`~coordinator.mapping.apgvg.compute_apgvg`).
@@ -161,7 +168,8 @@ def close_stage(
     context = graph.copy()
     for a, nb in (context_adj or {}).items():
         context.add_edges_from((a, b) for b in nb)
-    stitched = stitch(old_graph, apgvg_old, gvg.vertices, context, minimal_stitch) if old_edges else set()
+    new_side = set(gvg.vertices) | (set(frontier) if stitch_to_frontier else set())
+    stitched = stitch(old_graph, apgvg_old, new_side, context, minimal_stitch or stitch_to_frontier) if old_edges else set()
     links = connect(set(gvg.vertices) | set(frontier) | set(stitched), graph, gvg.wavefront.g)
     free = redeployable(graph.nodes, set(gvg.vertices) | links, frontier, stitched)
     open_keys = {(min(i, j), max(i, j), s if i < j else -s) for i, j, s in frontier_sides}

@@ -139,3 +139,44 @@ def test_the_least_stitch_keeps_the_loop_and_drops_chains_the_new_apgvg_joins() 
     assert stitch(frontier, {4}, {0, 8, 50, 51}, graph) == set(range(9))
     least = stitch(frontier, {4}, {0, 8, 50, 51}, graph, minimal=True)
     assert least == {0, 1, 2, 3, 4}  # one join of the old branch to the new, the nearer end
+
+
+def test_a_band_stage_keeps_one_path_of_the_old_frontier_with_the_frontier_rule() -> None:
+    """A stage one row deep (no GVG of its own) along an old frontier that lies beside the
+    old map along its whole length: the tree rule's terminals are every old-frontier robot
+    next to the map, so the whole old frontier stays as 𝒮^i; with ``stitch_to_frontier``
+    one path joins the old map to the new frontier and the rest of 𝒦^i is free."""
+    from coordinator.mapping.stage import close_stage
+
+    n = 9
+    old_map = [("m", x) for x in range(n)]  # row y = 0: the map so far (a band's stitch)
+    k_old = [("k", x) for x in range(n)]  # row y = 1: 𝒦^i
+    k_new = [("n", x) for x in range(n)]  # row y = 2: the new robots, all frontier
+    xy = {r: (r[1], {"m": 0, "k": 1, "n": 2}[r[0]]) for r in old_map + k_old + k_new}
+    ids = {r: k for k, r in enumerate(xy)}
+    whole = {ids[a]: {ids[b] for b in xy if b != a and max(abs(xy[a][0] - xy[b][0]), abs(xy[a][1] - xy[b][1])) == 1}
+             for a in xy}
+    stage_ids = {ids[r] for r in k_old + k_new}
+    adj = {a: whole[a] & stage_ids for a in stage_ids}
+    pos = {ids[r]: xy[r] for r in xy}
+    bearings = {a: {b: math.atan2(pos[b][1] - pos[a][1], pos[b][0] - pos[a][0]) for b in adj[a]} for a in adj}
+    tris = [t for t in nx.enumerate_all_cliques(nx.Graph([(a, b) for a in adj for b in adj[a]])) if len(t) == 3]
+    # frontier sides: the new row's outward sides (σ = +1 for a side facing +y from a CCW view)
+    sides = [(ids[("n", x)], ids[("n", x + 1)], -1) for x in range(n - 1)]
+    old_edges = [frozenset((ids[("k", x)], ids[("k", x + 1)])) for x in range(n - 1)]
+    walls = [(ids[("k", 0)], ids[("n", 0)]), (ids[("k", n - 1)], ids[("n", n - 1)])]
+    kept_old = {ids[r] for r in old_map}
+    common = dict(old_frontier_edges=old_edges, apgvg_old=kept_old, context_adj=whole)
+    tree = close_stage(adj, tris, bearings, walls, sides, **common)
+    band = close_stage(adj, tris, bearings, walls, sides, stitch_to_frontier=True, **common)
+    k_ids = {ids[r] for r in k_old}
+    assert tree.frontier == band.frontier == {ids[r] for r in k_new}
+    assert tree.stitch == k_ids  # the cascade: every robot of 𝒦^i touches the old map
+    # the wavefront puts a GVG robot in the middle of the band, which already joins old map
+    # and new frontier: at most a robot or two of 𝒦^i stays beside it
+    assert len(band.stitch) <= 2 and band.stitch <= k_ids
+    assert len(band.free) >= n - 3 and band.free <= k_ids
+    # what stays is still one piece: the old map, the stitch and the new frontier
+    stays = kept_old | band.stitch | set(band.frontier) | set(band.gvg.vertices) | set(band.links)
+    g = nx.Graph([(a, b) for a in stays for b in whole[a] if b in stays])
+    assert nx.is_connected(g) and set(g) == stays

@@ -121,7 +121,11 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     link), ``weakest_link`` (0; 1: per loop only its longest link counts as long),
     ``hold_loop`` (0; 1: a held free robot brings the rest of the loop it holds onto the
     map), ``stitch`` ("tree": Fig 4.7b; "minimal": only the joins the new APGVG does not
-    already make, :func:`~coordinator.mapping.stitching.stitch`), ``tips`` ("all": every
+    already make, :func:`~coordinator.mapping.stitching.stitch`; "frontier": those joins
+    with 𝒦^{i+1} counted as a new branch, so a band stage keeps one path of 𝒦^i and not
+    all of it - with "tree" every robot of 𝒦^i beside the old map's last stitch is a
+    terminal, and the stitches stack up band after band. mapping-simple seeds 1-7 pass 5
+    of 7 either way (6 gained, 2 lost), open-rect and structured as with "tree"), ``tips`` ("all": every
     GVG robot on 𝒪 ends a branch; "corners": only those at a concave corner), ``order``
     ("farthest": the free robot farthest from the frontier goes first; "nearest": the
     nearest one that no other robot hangs on), ``covered_back`` (0; 1: in later cycles a
@@ -164,7 +168,12 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
     ring round floor), 2, 3; mapping-quick 5 of 10, so it stays off), ``final_pockets`` (0:
     ``pocket_links``; N: the covered floor's pockets of up to N links are filled for the
     finished map's clean-up only, :meth:`_final_free_loops`; mapping-simple seed 3 with
-    ``last_resort`` and 8: β1 = 3, all round the holes), ``hold_rule`` ("swarm": a free
+    ``last_resort`` and 8: β1 = 3, all round the holes), ``final_evidence`` ("same":
+    ``loop_evidence``; else the evidence of the finished map's clean-up only),
+    ``final_cut`` (0; 1: in that clean-up with the history's evidence, a loop robot whose
+    drop splits off spurs without a tip the final prune keeps goes with them,
+    :meth:`_open_covered_loops`; mapping-office seed 1 with "history" and 1: β1 = 3, all
+    round the holes, instead of 5), ``hold_rule`` ("swarm": a free
     robot is held whenever its leaving would open a loop of the whole swarm, as above;
     "map": only when the map would also keep it at the close, :func:`~coordinator.mapping.retract.map_needs`:
     held robots the close thinned at once had stalled the run, cycle after cycle),

@@ -72,11 +72,13 @@ def _run_and_judge(name: str, seed: int) -> tuple[dict, bool, int, float]:
 @pytest.mark.slow
 @pytest.mark.timeout(900)
 def test_mapping_loop_builds_one_loop_on_the_medial_axis(registered: None) -> None:
-    """Seeds 1, 4, 6 and 10, every one. With the scenario's settings (sturdier links,
-    ``covered_back``, brakes, the merge rule and both kinds of loop evidence) 11 of seeds
-    1–10 and 42 pass; without the last three 9 (1 loses the loop, 10 keeps one more round
-    free floor), and 8 with the mission's defaults when first measured."""
-    for seed in (1, 4, 6, 10):  # about half a minute each in-process
+    """Seeds 1, 4, 6, 9 and 10, every one. With the scenario's settings (sturdier links,
+    ``covered_back``, brakes, the merge rule, both kinds of loop evidence, and the covered
+    floor with ``final_cut`` for the finished map) 11 of seeds 1–10 and 42 pass; 10 without
+    the last two (seed 9 keeps a ring round floor), 9 without the loop rules (1 loses the
+    loop, 10 keeps one more round free floor), and 8 with the mission's defaults when first
+    measured."""
+    for seed in (1, 4, 6, 9, 10):  # about half a minute each in-process
         summary, connected, beta1, far = _run_and_judge("mapping-loop", seed)
         assert summary["done"] and summary["apgvg_cycles"] >= 2, seed
         assert summary["robots_used"] <= summary["robot_count"]

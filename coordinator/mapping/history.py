@@ -346,11 +346,12 @@ class PlaceHistoryMixin:
         self.held -= dropped
 
     def _open_free_loops(self, whole: Mapping[int, set[int]], frontier: set[int] = frozenset(),
-                         keep: set[int] | None = None) -> None:
+                         keep: set[int] | None = None, evidence: str = "") -> None:
         """Drop map robots on loops round free space (:mod:`coordinator.mapping.free_loops`);
         the ``frontier`` robots count as part of the map and stay (``keep``: see
-        :meth:`_open_covered_loops`)."""
-        if self.loop_evidence == "history":
+        :meth:`_open_covered_loops`; ``evidence``: instead of ``loop_evidence``)."""
+        evidence = evidence or self.loop_evidence
+        if evidence == "history":
             self._open_covered_loops(whole, frontier, keep)
             return
         ev = self._evidence()
@@ -365,7 +366,7 @@ class PlaceHistoryMixin:
         cochain = crossing_cochains(sub.edges(), xy, points)
         g = {p: self.g_all.get(r, 0.0) for r, p in where.items()}
         allow = None
-        if self.loop_evidence == "both":
+        if evidence == "both":
             # and the covered floor agrees: the loop a removal opens went round floor the swarm covered
             floor = self._floor()
             rank = floor.loop_rank(sub)

@@ -592,18 +592,16 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         """
         if self.final_pockets:
             self.pocket_links, self._floor_key = self.final_pockets, None
-        during = self.loop_evidence
-        if self.final_evidence != "same":
-            self.loop_evidence = self.final_evidence
-        keep = None
-        if self.final_cut:  # the tips the final prune keeps; the rest of a spur goes anyway
-            keep = set(self.corner_tips) if self.final_tip_rule == "corners" else set(self.tips)
-            if not self.trim_frontier:
-                keep |= {r for r, (_, role) in self.kept.items() if role == "frontier"}
-        try:
-            self._open_free_loops(whole, keep=keep)
-        finally:
-            self.loop_evidence = during
+        evidence = "" if self.final_evidence == "same" else self.final_evidence
+        self._open_free_loops(whole, keep=self._final_keep() if self.final_cut else None, evidence=evidence)
+
+    def _final_keep(self) -> set[int]:
+        """The map robots the final prune never takes as dead-end tips (``final_tips``;
+        with ``trim_frontier`` off the last frontier too)."""
+        keep = set(self.corner_tips) if self.final_tip_rule == "corners" else set(self.tips)
+        if not self.trim_frontier:  # 𝒦 stays whole
+            keep |= {r for r, (_, role) in self.kept.items() if role == "frontier"}
+        return keep
 
     def _farthest_path(self, whole: Mapping[int, set[int]], usable: set[int], targets: set[int],
                        obstacle_edges: set[frozenset[int]]) -> list[int] | None:
@@ -839,9 +837,7 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             # is a collapse, so β0 and β1 stay; the run up to here is that of "all". The
             # Fig 4.6 thinning goes first with only the corner tips protected: a knot of
             # wall robots at a spur's end is no dead end until it is thinned.
-            keep = set(self.corner_tips)
-            if not self.trim_frontier:  # 𝒦 stays whole
-                keep |= {r for r, (_, role) in self.kept.items() if role == "frontier"}
+            keep = self._final_keep()
             if self.retract:
                 thin = thin_map(self._graph(whole), set(self.kept), self.g_all, keep)
                 self._drop_from_map(set(self.kept) - thin, "final map thinned to the corners", "thinned")

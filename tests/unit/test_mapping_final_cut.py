@@ -81,11 +81,11 @@ def test_final_evidence_and_cut_apply_to_the_last_clean_up_only(monkeypatch) -> 
     m = MappingMission(cfg, list(range(3)), np.random.default_rng(0))
     m.corner_tips, m.tips = {5}, {5, 6}
     seen: list[tuple[str, object]] = []
-    monkeypatch.setattr(m, "_open_free_loops",
-                        lambda whole, frontier=frozenset(), keep=None: seen.append((m.loop_evidence, keep)))
+    monkeypatch.setattr(m, "_open_free_loops", lambda whole, frontier=frozenset(), keep=None, evidence="":
+                        seen.append((evidence or m.loop_evidence, keep)))
     m._open_free_loops({})  # a cycle's clean-up
     m._final_free_loops({})
     assert seen == [("both", None), ("history", {5})]  # final_tips "corners": the corner tips
-    assert m.loop_evidence == "both"  # restored for anything after
+    assert m.loop_evidence == "both"  # the cycles' own evidence is untouched
     with pytest.raises(ValueError, match="final_evidence"):
         MappingMission({"mission": {"final_evidence": "truth"}, "sensing": {"r_v": 1.0}}, [1], None)  # type: ignore[arg-type]

@@ -44,7 +44,7 @@ def test_final_pockets_apply_to_the_last_clean_up_only(monkeypatch) -> None:
            "sensing": {"r_v": 1.0, "sigma": 0.0436, "n_touch": 8}}
     m = MappingMission(cfg, list(range(3)), np.random.default_rng(0))
     seen: list[tuple[int, object]] = []
-    monkeypatch.setattr(m, "_open_free_loops", lambda whole, frontier=frozenset(), keep=None: seen.append((m.pocket_links, m._floor_key)))
+    monkeypatch.setattr(m, "_open_free_loops", lambda whole, frontier=frozenset(), keep=None, evidence="": seen.append((m.pocket_links, m._floor_key)))
     m._floor_key = (3, 7)  # a covered floor cached with pockets of up to 4 links
     m._open_free_loops({})  # a cycle's clean-up: the bound of the cycles
     m._final_free_loops({})

@@ -133,7 +133,7 @@ def close_stage(
     minimal_stitch : bool
         𝒮^i as the least joins (``minimal`` of :func:`~coordinator.mapping.stitching.stitch`).
     stitch_to_frontier : bool
-        With ``minimal_stitch``: 𝒦^{i+1} counts as a branch of the new side too, so each
+        The least joins (as ``minimal_stitch``) with 𝒦^{i+1} counted as a new branch, so each
         component of 𝒦^i joins the old map to the new frontier by its least paths and not
         by the whole chain that touches the old map. A stage without a GVG of its own (a
         band one or two rows deep along a wide frontier) then keeps one path of 𝒦^i, not

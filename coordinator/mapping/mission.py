@@ -47,6 +47,7 @@ from coordinator.mapping.repair import LinkRepairMixin
 from coordinator.mapping.retract import map_needs, release_free, thin_map
 from coordinator.mapping.stage import close_stage, connect, in_arc
 from coordinator.mapping.stitching import finished
+from coordinator.mapping.tighten import AxisTightenMixin
 from coordinator.mapping.trips import TripsMixin
 from coordinator.mission import MissionOutput
 
@@ -63,7 +64,7 @@ def _one_of(m: Mapping[str, Any], key: str, choices: tuple[str, ...]) -> str:
     return value
 
 
-class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
+class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMission):
     """Coordinator of the mapping mission (dissertation §4.2, Algorithm 6).
 
     ``config["mission"]`` parameters, besides those of :class:`CoverageMission`: ``gamma``
@@ -258,6 +259,15 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         self.loop_evidence = _one_of(m, "loop_evidence", ("layout", "history", "both"))
         self.final_evidence = _one_of(m, "final_evidence", ("same", "layout", "history", "both"))
         self.final_cut = bool(m.get("final_cut", 0))
+        self.axis_shift = int(m.get("axis_shift", 0))
+        self.axis_tol = float(m.get("axis_tol", 0.8))
+        self.tightening = False
+        self.axis_tried: set[tuple[int, int, int]] = set()
+        self.axis_pending: set[int] = set()
+        self.axis_trips = 0
+        self.axis_placed = 0
+        self._axis_key: tuple[int, int] | None = None
+        self._axis_cache: Any = None
         self._floor_key: tuple[int, int] | None = None
         self._floor_cache: Any = None
         self.place: dict[int, int] = {}  # robot -> number of its current place (motion tasks so far)
@@ -364,6 +374,9 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
         if self.final:
             self.done = True
             self._goto_phase("final")
+            return
+        if self.tightening:
+            self._plan_tighten(tick, out)
             return
         if self.stage == 1:
             super()._plan(tick, out)
@@ -819,9 +832,10 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
                 self._final_free_loops(whole)
             if self.prune:
                 self._final_prune(whole, set(res.frontier))
-            self.final = True
-            self.done = True
-            self._goto_phase("final")
+            if not self._start_tighten():
+                self.final = True
+                self.done = True
+                self._goto_phase("final")
         else:
             self._goto_phase("settle")
         self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
@@ -920,6 +934,8 @@ class MappingMission(TripsMixin, LinkRepairMixin, PlaceHistoryMixin, CoverageMis
             "squeezed": self.squeezed,
             "gap_trips": self.gap_trips,
             "trip_batches": {str(k): v for k, v in sorted(self.trip_batches.items())},
+            "axis_trips": self.axis_trips,
+            "axis_placed": self.axis_placed,
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

@@ -1,0 +1,283 @@
+"""Moving the finished map onto the medial axis (extends dissertation §4.2; after Algorithm 6).
+
+Algorithm 6 keeps whatever each cycle's wavefront made the GVG of that cycle's robots, and
+with a finite swarm the later cycles are thin bands: the finished map has the right loops,
+but some of them run along walls (mapping-simple seed 1: 18 of 82 kept robots beyond r_v of
+the true medial axis, up to 1.97 r_v, on chains 0.5–0.9 m from the outer walls and along
+the bottom obstacle). The coordinator can see which ones, from bearings alone
+(:mod:`coordinator.mapping.axis_estimate`), so when Algorithm 6 stops the mission shifts
+those chains toward the estimated axis, one robot at a time:
+
+1. a kept robot ``v`` is *far* when the estimate puts it more than ``axis_tol`` links from
+   the axis;
+2. for each far robot, of the two sides of each of its map links ``{v, w}``, the one whose
+   Algorithm 4 apex (deployment angles on the map's own links, :func:`deployment_angle`)
+   lies in the covered floor, away from every robot and at least ``min_gain`` links nearer
+   the axis than ``v`` (:func:`shift_sides`);
+3. the free robot nearest that side travels there (the trip of the later cycles: ``follow``
+   along the chain, ``goto`` the apex, scale correction) and joins the map if that keeps
+   the map's β0 and β1 in the coordinator's complex, or if one map robot near it can go
+   and restore them (a shortcut across a corner of the map, :func:`adopt`); otherwise it
+   stays free;
+4. far robots leave the map, farthest first, whenever leaving is an elementary collapse of
+   the map's complex (one map neighbour, or a connected link without a cycle that does not
+   bound: the Fig 4.6 test), so β0 and β1 stay; they are free robots for the next trip.
+
+A wall chain ``v_1 … v_k`` thus gets a parallel chain of apexes one triangle height
+(≈ 0.7 links) toward the axis, and once two neighbouring apexes stand, the wall robot
+between them is a collapse and goes. It ends when no robot is far, no side is left, no
+free robot can go, or after ``axis_shift`` trips. Not in the dissertation (its map is what
+the cycles leave); the coordinator still never sees a position.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+from typing import Any, Mapping
+
+import networkx as nx
+import numpy as np
+
+from coordinator.coverage.deployment_angle import deployment_angle
+from coordinator.coverage.fence import HalfEdge, side_key
+from coordinator.coverage.placement import apex_offset
+from coordinator.mapping.axis_estimate import AxisEstimate, estimate_axis
+from coordinator.mapping.free_loops import betti, graph_triangles
+from coordinator.mapping.redundant import is_redundant
+
+__all__ = ["shift_sides", "collapse_far", "adopt", "AxisTightenMixin"]
+
+logger = logging.getLogger(__name__)
+
+
+def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis: AxisEstimate,
+                far: Mapping[int, float], bearings: Mapping[int, Mapping[int, float]],
+                occupied: np.ndarray, beta: float = 0.0, tried: set[tuple[int, int, int]] = frozenset(),
+                min_gain: float = 0.3, clearance: float = 0.5) -> list[tuple[float, HalfEdge]]:
+    """Best side per far robot to place a robot at, with its gain in links, best first.
+
+    Parameters
+    ----------
+    map_graph : networkx.Graph
+        The map's complex (kept robots; links = mutual bearings).
+    xy : Mapping[int, tuple[float, float]]
+        Layout position of each robot's current place (robots without one are skipped).
+    axis : AxisEstimate
+        The estimated medial axis.
+    far : Mapping[int, float]
+        Far robots → their estimated distance to the axis (links).
+    bearings : Mapping[int, Mapping[int, float]]
+        θ^a_b (rad, a's frame), for Algorithm 4's angles on the map's links.
+    occupied : numpy.ndarray
+        (N, 2) layout positions of every robot: an apex nearer than ``clearance`` links to
+        one of them is no place for a new robot.
+    tried : set
+        Side keys not to offer again.
+
+    Examples
+    --------
+    Two robots on the bottom wall of a 3-link-wide corridor: the side toward its middle.
+
+    >>> pts = {(i, j): (1.0 * i, 1.0 * j) for i in range(21) for j in range(4)}
+    >>> edges = [((i, j), (i + 1, j)) for i in range(20) for j in range(4)]
+    >>> tris = [((i, j), (i + 1, j), (i, j + 1)) for i in range(20) for j in range(3)]
+    >>> tris += [((i + 1, j), (i + 1, j + 1), (i, j + 1)) for i in range(20) for j in range(3)]
+    >>> ax = estimate_axis(pts, edges, tris, grow=0.0)
+    >>> g = nx.Graph([(1, 2)])
+    >>> xy = {1: (10.0, 0.1), 2: (11.0, 0.1)}
+    >>> b = {1: {2: 0.4}, 2: {1: 0.4 + math.pi}}
+    >>> [(round(gain, 1), h.i, h.j, h.sigma) for gain, h in shift_sides(g, xy, ax, {1: 1.4}, b, np.array(list(xy.values())))]
+    [(0.9, 1, 2, 1)]
+    """
+    adj = {v: set(map_graph.neighbors(v)) for v in map_graph}
+    best: dict[int, tuple[float, HalfEdge]] = {}
+    for v, dv in far.items():
+        if v not in map_graph or v not in xy:
+            continue
+        pv = np.asarray(xy[v], dtype=float)
+        for w in sorted(map_graph.neighbors(v)):
+            if w not in xy or w not in bearings.get(v, {}) or v not in bearings.get(w, {}):
+                continue
+            pw = np.asarray(xy[w], dtype=float)
+            base, length = math.atan2(pw[1] - pv[1], pw[0] - pv[0]), float(np.hypot(*(pw - pv)))
+            for sigma in (1, -1):
+                if side_key(v, w, sigma) in tried:
+                    continue
+                d = deployment_angle(v, w, sigma, adj, bearings, beta)
+                if d.theta_i_new is None or d.theta_j_new is None:
+                    continue
+                try:
+                    dx, dy = apex_offset(base, length, d.theta_i_new, d.theta_j_new)
+                except ValueError:
+                    continue
+                apex = pv + (dx, dy)
+                if not axis.covered(apex)[0]:
+                    continue
+                if len(occupied) and float(np.min(np.hypot(*(occupied - apex).T))) < clearance * axis.link:
+                    continue
+                gain = dv - float(axis.distance(apex)[0])
+                if gain >= min_gain and (v not in best or gain > best[v][0]):
+                    best[v] = (gain, HalfEdge(v, w, sigma, d, "frontier", "axis"))
+    return sorted(best.values(), key=lambda t: (-t[0], t[1].key))
+
+
+def collapse_far(graph: nx.Graph, members: set[int], far: Mapping[int, float]) -> set[int]:
+    """The far robots that leave ``members``, farthest first, each while leaving is an
+    elementary collapse of the clique complex (one neighbour left, or the Fig 4.6 test).
+
+    >>> G = nx.Graph([(0, 1), (1, 2), (0, 3), (3, 2), (1, 3)])
+    >>> sorted(collapse_far(G, {0, 1, 2, 3}, {1: 1.5, 0: 0.9})), sorted(collapse_far(nx.cycle_graph(4), set(range(4)), {1: 2.0}))
+    ([0, 1], [])
+    """
+    current = set(members) & set(graph)
+
+    def has_triangle(a: int, b: int, c: int) -> bool:
+        return graph.has_edge(a, b) and graph.has_edge(b, c) and graph.has_edge(a, c)
+
+    gone: set[int] = set()
+    for v in sorted(far, key=lambda r: (-far[r], r)):
+        if v not in current:
+            continue
+        n = sum(1 for u in graph.neighbors(v) if u in current and u != v)
+        if n == 1 or (n >= 2 and is_redundant(v, current, graph, has_triangle)):
+            current.discard(v)
+            gone.add(v)
+    return gone
+
+
+def adopt(graph: nx.Graph, members: set[int], t: int, protected: set[int] = frozenset(),
+          dist: Mapping[int, float] | None = None, hops: int = 3) -> tuple[bool, set[int]]:
+    """Whether a robot ``t`` placed beside the map ``members`` joins it, and which map robot
+    goes with it.
+
+    ``t`` joins when the map with it has the same β0, β1 (clique complex of ``graph``).
+    Otherwise it closed a new loop: a shortcut across a corner of the map, say, with the
+    old way round through robots that stay. Then a map robot on the short way (at most
+    ``hops`` links) between two of ``t``'s map neighbours (not ``protected``; farthest from
+    the axis first, by ``dist``) whose leaving restores β0, β1 goes, and ``t`` joins; if
+    none does, ``t`` stays free.
+
+    >>> ring = nx.cycle_graph(6)                     # a hexagon round a hole
+    >>> ring.add_edges_from([(6, 0), (6, 2)])  # t = 6 cuts across robot 1's corner
+    >>> adopt(ring, set(range(6)), 6)
+    (True, {1})
+    >>> adopt(ring, set(range(6)), 6, protected={1})
+    (False, set())
+    """
+    before = betti(graph.subgraph(members))
+    after = betti(graph.subgraph(members | {t}))
+    if after == before:
+        return True, set()
+    # the robots the new loop goes round: inside the short way between two of t's map
+    # neighbours (a robot on the far side of an old loop would restore β too, but leave
+    # the new, wrong loop)
+    sub = graph.subgraph(members)
+    nbrs = sorted(u for u in graph.neighbors(t) if u in members)
+    inner: set[int] = set()
+    for a, b in itertools.combinations(nbrs, 2):
+        if sub.has_edge(a, b):
+            continue
+        try:
+            path = nx.shortest_path(sub, a, b)
+        except nx.NetworkXNoPath:
+            continue
+        if len(path) - 1 <= hops:
+            inner |= set(path[1:-1])
+    order = dist or {}
+    for c in sorted(inner - set(protected), key=lambda r: (-order.get(r, 0.0), r)):
+        if betti(graph.subgraph((members | {t}) - {c})) == before:
+            return True, {c}
+    return False, set()
+
+
+class AxisTightenMixin:
+    """The mapping mission's last phase (see the module docstring)."""
+
+    def _start_tighten(self: Any) -> bool:
+        """Begin the phase after Algorithm 6's last close; False when it is off."""
+        if self.axis_shift <= 0:
+            return False
+        self.tightening = True
+        self.stage_set = set(self.kept)
+        self.back_sides, self.back_arcs = set(), {}
+        self._goto_phase("settle")
+        logger.info("Algorithm 6 done: moving the map onto the estimated medial axis (up to %d trips)", self.axis_shift)
+        return True
+
+    def _axis(self: Any) -> tuple[AxisEstimate, dict]:
+        key = self.places.size()
+        if self._axis_key != key:
+            history, lay = self._layout()
+            self._axis_cache = (estimate_axis(lay, history.edges(), graph_triangles(history)), lay)
+            self._axis_key = key
+        return self._axis_cache
+
+    def _axis_xy(self: Any, robots: set[int], lay: Mapping) -> dict[int, tuple[float, float]]:
+        return {r: lay[(r, self.place.get(r, 0))] for r in robots if (r, self.place.get(r, 0)) in lay}
+
+    def _far(self: Any, axis: AxisEstimate, xy: Mapping[int, tuple[float, float]]) -> dict[int, float]:
+        kept = [r for r in sorted(self.kept) if r in xy]
+        dist = axis.distance([xy[r] for r in kept]) if kept else []
+        return {r: float(d) for r, d in zip(kept, dist) if d > self.axis_tol}
+
+    def _adopt_placed(self: Any, graph: nx.Graph, dist: Mapping[int, float]) -> None:
+        """Robots placed by the last trips join the map (:func:`adopt`)."""
+        for t in sorted(self.axis_pending):
+            if t in self.free or t not in self.stage_set:
+                continue  # the trip failed: still free
+            ok, swap = adopt(graph, set(self.kept), t, self._final_keep(), dist)
+            if ok:
+                self.kept[t] = (self.stage, "axis")
+                self.axis_placed += 1
+                self._drop_from_map(swap, f"axis: robot {t} cut a corner of the map, and this robot goes", "axis")
+                self.stage_set -= swap
+            else:
+                logger.info("axis: robot %d would change the map's β: stays free", t)
+                self.stage_set.discard(t)
+                self.free.add(t)
+        self.axis_pending = set()
+
+    def _plan_tighten(self: Any, tick: int, out: Any) -> None:
+        bearings = self._bearings()
+        _, whole = self._whole(bearings)
+        graph = self._graph(whole)
+        axis, lay = self._axis()
+        xy = self._axis_xy(set(whole), lay)
+        known = [r for r in sorted(set(self.kept) | self.axis_pending) if r in xy]
+        dist = {r: float(d) for r, d in zip(known, axis.distance([xy[r] for r in known]) if known else [])}
+        self._adopt_placed(graph, dist)
+        far = self._far(axis, xy)
+        gone = collapse_far(graph, set(self.kept), far)
+        self._drop_from_map(gone, "axis: far robots dropped from the map", "axis")
+        self.stage_set -= gone
+        far = {r: d for r, d in far.items() if r not in gone}
+        usable = {r for r in self.free if r in self.deployed and self.failures[r] < self.max_failures}
+        sides: list = []
+        if far and usable and self.axis_trips < self.axis_shift:
+            occupied = np.array([xy[r] for r in sorted(xy)], dtype=float).reshape(-1, 2)
+            sides = shift_sides(graph.subgraph(set(self.kept)), xy, axis, far, bearings, occupied,
+                                beta=self.beta, tried=self.axis_tried)
+        reach = nx.multi_source_dijkstra_path(graph, {h.i for _, h in sides}) if sides else {}
+        start = min((r for r in usable if r in reach), key=lambda r: (len(reach[r]), r), default=None)
+        if start is None:
+            logger.info("axis: done after %d trips, %d placed; %d kept robots still far: %s", self.axis_trips,
+                        self.axis_placed, len(far), sorted(far))
+            self._prune_dead_ends(whole, set(), self._final_keep(), tips=False)
+            self.tightening = False
+            self.final = True
+            self.done = True
+            self._goto_phase("final")
+            self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
+            out.publish["apgvg"] = self._apgvg_blob()
+            return
+        path = list(reversed(reach[start]))
+        side = next(h for _, h in sides if h.i == path[-1])
+        self.axis_tried.add(side.key)
+        self.axis_trips += 1
+        self.axis_pending.add(start)
+        _, adj = self._complex(bearings)
+        logger.info("axis: robot %d to the side %s of far robot %d (%.2f links from the axis)", start, side.key,
+                    side.i, far[side.i])
+        self._start_trips(tick, out, [path], [side], bearings, adj)

@@ -12,7 +12,8 @@ Runs the mapping mission in-process (:mod:`swarm_runtime.inproc`) on
 the two small rooms of the tests, ``mapping-quick`` (18 robots, 3.6 m × 3 m, one hole) and
 ``mapping-loop`` (28 robots, 5 m × 4.5 m, one hole), and prints per run: the §4.2.3
 estimate n ≈ W + βL, robots used, APGVG cycles, deployments, kept robots, robots dropped
-from the map by thinning / free-loop opening / dead-end pruning, β0/β1 of the Rips
+from the map by thinning / free-loop opening / dead-end pruning / the axis phase, the axis
+phase's trips and robots placed, β0/β1 of the Rips
 sub-complex induced by the kept robots at their true positions vs the number of holes of
 the free space, how many of those loops go round holes (the rest go round free floor), the largest distance of a kept
 robot to the true medial axis (in r_v), how many kept robots lie beyond r_v of it (and of
@@ -106,7 +107,8 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
             "_triangles": sorted(tuple(sorted(t)) for t in tri)}
 
 
-ROLE_COLOURS = {"gvg": (200, 0, 200), "link": (240, 150, 0), "stitch": (0, 150, 0), "frontier": (0, 170, 200)}
+ROLE_COLOURS = {"gvg": (200, 0, 200), "link": (240, 150, 0), "stitch": (0, 150, 0), "frontier": (0, 170, 200),
+                "axis": (40, 90, 230)}
 FAR_COLOUR = (230, 0, 0)
 AXIS_COLOUR = (170, 170, 170)
 
@@ -115,7 +117,7 @@ def draw_map(path: str, world_map, xy: dict[int, np.ndarray], kept: list[int], r
              topo: dict[str, Any], r_v: float) -> None:
     """PNG of the finished map: the free space's medial axis (grey), the kept robots at
     their true positions by role (GVG magenta, link orange, stitch green, frontier cyan;
-    red: farther than r_v from the medial axis), their Rips links (magenta) and the Rips
+    blue: placed by the axis phase; red: farther than r_v from the medial axis), their Rips links (magenta) and the Rips
     triangles (light pink: a loop left white bounds no triangles, one β1 counts); beside it
     a JSON of the same (positions, roles, distances, links, triangles), written atomically."""
     import os
@@ -180,7 +182,8 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
         "kept": len(summary["kept"]), "done": summary["done"], "ticks": run.world.tick, "wall_s": wall,
         "repairs": summary.get("link_repairs", 0),
         "batches": " ".join(f"{k}:{v}" for k, v in summary.get("trip_batches", {}).items()) or "-",
-        "drops": "/".join(str(summary["map_drops"].get(k, 0)) for k in ("thinned", "free_loops", "dead_ends")),
+        "drops": "/".join(str(summary["map_drops"].get(k, 0)) for k in ("thinned", "free_loops", "dead_ends", "axis")),
+        "axis": f"{summary.get('axis_trips', 0)}/{summary.get('axis_placed', 0)}",
         **topo,
     }
 
@@ -198,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
                         "the same: tests/unit/test_inproc_codec.py)")
     p.add_argument("--picture", default="", metavar="DIR",
                    help="draw each finished map to DIR/<scenario>-<map>-seed<seed>.png (medial axis grey; kept "
-                        "robots by role: GVG magenta, link orange, stitch green, frontier cyan; red: beyond r_v; "
+                        "robots by role: GVG magenta, link orange, stitch green, frontier cyan, axis phase blue; red: beyond r_v; "
                         "Rips triangles light pink, so an unfilled loop shows white), and the kept map as .json beside it")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="scenario override for every run, e.g. mission.void=1.0 (repeatable)")
@@ -211,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(exc))
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
-              "dropped thin/loops/ends", "β0", "β1", "β1 round holes",
+              "dropped thin/loops/ends/axis", "axis trips/placed", "β0", "β1", "β1 round holes",
               "axis/r_v", "kept beyond r_v", "beyond by role", "done", "ticks", "wall s", "link repairs", "trips together:times", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:
@@ -221,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
             r = run_one(name, {**ov, **extra}, args.max_ticks, seed, args.progress, not args.no_codec, args.picture)
             print(" | ".join(str(x) for x in (
                 r["scenario"], seed, r["holes"], f"{r['estimate']:.0f}", r["hex"], r["robots"], r["used"], r["cycles"],
-                r["deployments"], r["kept"], r["drops"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["beyond_r_v"], r["beyond_roles"], r["done"],
+                r["deployments"], r["kept"], r["drops"], r["axis"], r["beta0"], r["beta1"], r["hole_loops"], f"{r['max_axis_dist']:.2f}", r["beyond_r_v"], r["beyond_roles"], r["done"],
                 r["ticks"], f"{r['wall_s']:.0f}", r["repairs"], r["batches"], DISSERTATION.get(name, "-") if not ov else "-")))
             sys.stdout.flush()
     return 0

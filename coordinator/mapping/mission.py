@@ -112,7 +112,11 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
     "both": a loop opens only when both say it goes round floor, and a free robot stays
     when either says it holds one), ``pocket_links`` (0: with the history's evidence,
     untouched loops of the history of up to this many links are pockets of floor; keep it
-    below the smallest obstacle's perimeter over r_v).
+    below the smallest obstacle's perimeter over r_v), ``axis_shift`` (0 = off; N: when
+    Algorithm 6 stops, up to N trips move the map's chains that lie more than ``axis_tol``
+    (0.8) links from the coordinator's estimate of the medial axis toward it,
+    :mod:`coordinator.mapping.tighten` with :mod:`coordinator.mapping.axis_estimate`; the
+    run is the same up to there, and β0, β1 of the map stay in the coordinator's complex).
 
     Options measured and left off (figures in docs/mapping-rounds.md): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),
@@ -262,7 +266,7 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
         self.axis_shift = int(m.get("axis_shift", 0))
         self.axis_tol = float(m.get("axis_tol", 0.8))
         self.tightening = False
-        self.axis_tried: set[tuple[int, int, int]] = set()
+        self.axis_tried: set[tuple[tuple[int, int, int], int, int]] = set()  # (side, places of its ends)
         self.axis_pending: set[int] = set()
         self.axis_trips = 0
         self.axis_placed = 0

@@ -21,7 +21,7 @@ those chains toward the estimated axis, one robot at a time:
    stays free;
 4. far robots leave the map, farthest first, whenever leaving is an elementary collapse of
    the map's complex (one map neighbour, or a connected link without a cycle that does not
-   bound: the Fig 4.6 test), so β0 and β1 stay; they are free robots for the next trip.
+   bound: the Fig 4.6 test), so β0 and β1 stay; they are free robots for the next trips.
 
 A wall chain ``v_1 … v_k`` thus gets a parallel chain of apexes one triangle height
 (≈ 0.7 links) toward the axis, and once two neighbouring apexes stand, the wall robot
@@ -55,8 +55,9 @@ logger = logging.getLogger(__name__)
 def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis: AxisEstimate,
                 far: Mapping[int, float], bearings: Mapping[int, Mapping[int, float]],
                 occupied: np.ndarray, beta: float = 0.0, tried: set[tuple[int, int, int]] = frozenset(),
-                min_gain: float = 0.3, clearance: float = 0.5) -> list[tuple[float, HalfEdge]]:
-    """Best side per far robot to place a robot at, with its gain in links, best first.
+                min_gain: float = 0.3, clearance: float = 0.5) -> list[tuple[float, HalfEdge, np.ndarray]]:
+    """Best side per far robot to place a robot at, with its gain in links and its apex
+    (layout frame), best first.
 
     Parameters
     ----------
@@ -88,11 +89,12 @@ def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis
     >>> g = nx.Graph([(1, 2)])
     >>> xy = {1: (10.0, 0.1), 2: (11.0, 0.1)}
     >>> b = {1: {2: 0.4}, 2: {1: 0.4 + math.pi}}
-    >>> [(round(gain, 1), h.i, h.j, h.sigma) for gain, h in shift_sides(g, xy, ax, {1: 1.4}, b, np.array(list(xy.values())))]
-    [(0.9, 1, 2, 1)]
+    >>> [(round(gain, 1), h.i, h.j, h.sigma, apex.round(2).tolist())
+    ...  for gain, h, apex in shift_sides(g, xy, ax, {1: 1.4}, b, np.array(list(xy.values())))]
+    [(0.9, 1, 2, 1, [10.5, 0.97])]
     """
     adj = {v: set(map_graph.neighbors(v)) for v in map_graph}
-    best: dict[int, tuple[float, HalfEdge]] = {}
+    best: dict[int, tuple[float, HalfEdge, np.ndarray]] = {}
     for v, dv in far.items():
         if v not in map_graph or v not in xy:
             continue
@@ -119,13 +121,14 @@ def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis
                     continue
                 gain = dv - float(axis.distance(apex)[0])
                 if gain >= min_gain and (v not in best or gain > best[v][0]):
-                    best[v] = (gain, HalfEdge(v, w, sigma, d, "frontier", "axis"))
+                    best[v] = (gain, HalfEdge(v, w, sigma, d, "frontier", "axis"), apex)
     return sorted(best.values(), key=lambda t: (-t[0], t[1].key))
 
 
 def collapse_far(graph: nx.Graph, members: set[int], far: Mapping[int, float]) -> set[int]:
-    """The far robots that leave ``members``, farthest first, each while leaving is an
-    elementary collapse of the clique complex (one neighbour left, or the Fig 4.6 test).
+    """The robots of ``far`` (robot → distance to the axis) that leave ``members``,
+    farthest first, each while leaving is an elementary collapse of the clique complex
+    (one neighbour left, or the Fig 4.6 test).
 
     >>> G = nx.Graph([(0, 1), (1, 2), (0, 3), (3, 2), (1, 3)])
     >>> sorted(collapse_far(G, {0, 1, 2, 3}, {1: 1.5, 0: 0.9})), sorted(collapse_far(nx.cycle_graph(4), set(range(4)), {1: 2.0}))
@@ -249,6 +252,9 @@ class AxisTightenMixin:
         dist = {r: float(d) for r, d in zip(known, axis.distance([xy[r] for r in known]) if known else [])}
         self._adopt_placed(graph, dist)
         far = self._far(axis, xy)
+        # far robots whose leaving is a collapse go, farthest first (once the chain beside
+        # them stands). Not every map robot whose leaving is a collapse: that thinned the
+        # map to single links, and mapping-simple seed 1 lost a loop in truth (β1 2 of 3)
         gone = collapse_far(graph, set(self.kept), far)
         self._drop_from_map(gone, "axis: far robots dropped from the map", "axis")
         self.stage_set -= gone
@@ -256,11 +262,30 @@ class AxisTightenMixin:
         usable = {r for r in self.free if r in self.deployed and self.failures[r] < self.max_failures}
         sides: list = []
         if far and usable and self.axis_trips < self.axis_shift:
-            occupied = np.array([xy[r] for r in sorted(xy)], dtype=float).reshape(-1, 2)
+            # a free robot that may go is no obstacle: it can be the one that goes there
+            # (one whose placement the map refused stands at the apex it was sent to)
+            stand = sorted(r for r in xy if r not in usable)
+            occupied = np.array([xy[r] for r in stand], dtype=float).reshape(-1, 2)
+            # a side is tried once per pair of places: robot IDs come back at new places
+            tried = {k for k, pi, pj in self.axis_tried if (self.place.get(k[0], 0), self.place.get(k[1], 0)) == (pi, pj)}
             sides = shift_sides(graph.subgraph(set(self.kept)), xy, axis, far, bearings, occupied,
-                                beta=self.beta, tried=self.axis_tried)
-        reach = nx.multi_source_dijkstra_path(graph, {h.i for _, h in sides}) if sides else {}
-        start = min((r for r in usable if r in reach), key=lambda r: (len(reach[r]), r), default=None)
+                                beta=self.beta, tried=tried)
+        start, side = None, None
+        for _, h, apex in sides:  # a free robot already at an apex goes there
+            there = [r for r in sorted(usable) if r in xy and float(np.hypot(*(np.asarray(xy[r]) - apex))) < 0.5 * axis.link]
+            if there and nx.has_path(graph, there[0], h.i):
+                start, side = there[0], h
+                path = nx.shortest_path(graph, start, h.i)
+                break
+        if start is None and sides:
+            occupied = np.array([xy[r] for r in sorted(xy) if r in usable], dtype=float).reshape(-1, 2)
+            open_sides = [(g_, h) for g_, h, apex in sides
+                          if not len(occupied) or float(np.min(np.hypot(*(occupied - apex).T))) >= 0.5 * axis.link]
+            reach = nx.multi_source_dijkstra_path(graph, {h.i for _, h in open_sides}) if open_sides else {}
+            start = min((r for r in usable if r in reach), key=lambda r: (len(reach[r]), r), default=None)
+            if start is not None:
+                path = list(reversed(reach[start]))
+                side = next(h for _, h in open_sides if h.i == path[-1])
         if start is None:
             logger.info("axis: done after %d trips, %d placed; %d kept robots still far: %s", self.axis_trips,
                         self.axis_placed, len(far), sorted(far))
@@ -272,9 +297,8 @@ class AxisTightenMixin:
             self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
             out.publish["apgvg"] = self._apgvg_blob()
             return
-        path = list(reversed(reach[start]))
-        side = next(h for _, h in sides if h.i == path[-1])
-        self.axis_tried.add(side.key)
+        assert side is not None
+        self.axis_tried.add((side.key, self.place.get(side.key[0], 0), self.place.get(side.key[1], 0)))
         self.axis_trips += 1
         self.axis_pending.add(start)
         _, adj = self._complex(bearings)

@@ -78,7 +78,7 @@ def test_a_wall_ring_moves_onto_the_medial_axis_with_its_loop() -> None:
                             np.array(list(xy.values())), tried=tried)
         if not sides:
             break
-        _, h = sides[0]
+        _, h, _ = sides[0]
         tried.add(h.key)
         v, w = h.i, h.j
         base = math.atan2(xy[w][1] - xy[v][1], xy[w][0] - xy[v][0])
@@ -105,7 +105,7 @@ def test_shift_sides_skips_tried_and_occupied_sides() -> None:
     xy = {1: (4.0, 0.45), 2: (4.8, 0.45)}
     g = nx.Graph([(1, 2)])
     b = _bearings(xy, g)
-    (gain, h), = shift_sides(g, xy, axis, {1: 1.5}, b, np.array(list(xy.values())))
+    (gain, h, _), = shift_sides(g, xy, axis, {1: 1.5}, b, np.array(list(xy.values())))
     assert (h.i, h.j) == (1, 2) and gain > 0.3
     assert shift_sides(g, xy, axis, {1: 1.5}, b, np.array(list(xy.values())), tried={h.key}) == []
     apex = (4.4, 0.45 + 0.8 * math.sqrt(3) / 2)

@@ -265,9 +265,16 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
         self.final_cut = bool(m.get("final_cut", 0))
         self.axis_shift = int(m.get("axis_shift", 0))
         self.axis_tol = float(m.get("axis_tol", 0.8))
+        self.axis_thin = float(m.get("axis_thin", self.axis_tol))
         self.tightening = False
         self.axis_tried: set[tuple[tuple[int, int, int], int, int]] = set()  # (side, places of its ends)
         self.axis_pending: set[int] = set()
+        self.axis_last: tuple[int, ...] = ()  # the side of the last trip of the axis phase
+        self.axis_served: Counter[tuple[int, int]] = Counter()  # (far robot, its place) -> trips
+        self.axis_passes = 0  # passes over the sides after the first
+        self.axis_pass_start = 0  # robots placed when the pass began
+        self.axis_beta: tuple[int, int] | None = None  # the map's β0, β1 as the phase began
+        self.axis_beta_now: tuple[int, int] | None = None
         self.axis_trips = 0
         self.axis_placed = 0
         self._axis_key: tuple[int, int] | None = None

@@ -14,7 +14,13 @@ those chains toward the estimated axis, one robot at a time:
    Algorithm 4 apex (deployment angles on the map's own links, :func:`deployment_angle`)
    lies in the covered floor, away from every robot and at least ``min_gain`` links nearer
    the axis than ``v`` (:func:`shift_sides`);
-3. the free robot nearest that side travels there (the trip of the later cycles: ``follow``
+3. the free robot nearest that side travels there (a free robot already standing at the
+   apex goes first; the sides within two links of the last trip's go before the others,
+   so a chain is shifted from one end to the other and each far robot dropped on the way
+   is the next trip's robot; a far robot gets two trips per place of its own; robots given
+   up in the cycles get one more try; when no side is left, every side may be tried
+   again, the map having changed since, while the last pass placed a robot, three passes at
+   most) (the trip of the later cycles: ``follow``
    along the chain, ``goto`` the apex, scale correction) and joins the map if that keeps
    the map's β0 and β1 in the coordinator's complex, or if one map robot near it can go
    and restore them (a shortcut across a corner of the map, :func:`adopt`); otherwise it
@@ -26,7 +32,8 @@ those chains toward the estimated axis, one robot at a time:
 A wall chain ``v_1 … v_k`` thus gets a parallel chain of apexes one triangle height
 (≈ 0.7 links) toward the axis, and once two neighbouring apexes stand, the wall robot
 between them is a collapse and goes. It ends when no robot is far, no side is left, no
-free robot can go, or after ``axis_shift`` trips. Not in the dissertation (its map is what
+free robot can go, or after ``axis_shift`` trips, with the finished map's clean-up (loops
+round free floor, dead ends) once more: a robot bumped by a trip can open a triangle. Not in the dissertation (its map is what
 the cycles leave); the coordinator still never sees a position.
 """
 
@@ -35,6 +42,7 @@ from __future__ import annotations
 import itertools
 import logging
 import math
+from collections import Counter
 from typing import Any, Mapping
 
 import networkx as nx
@@ -151,7 +159,7 @@ def collapse_far(graph: nx.Graph, members: set[int], far: Mapping[int, float]) -
 
 
 def adopt(graph: nx.Graph, members: set[int], t: int, protected: set[int] = frozenset(),
-          dist: Mapping[int, float] | None = None, hops: int = 3) -> tuple[bool, set[int]]:
+          dist: Mapping[int, float] | None = None, hops: int = 5) -> tuple[bool, set[int]]:
     """Whether a robot ``t`` placed beside the map ``members`` joins it, and which map robot
     goes with it.
 
@@ -204,6 +212,9 @@ class AxisTightenMixin:
             return False
         self.tightening = True
         self.stage_set = set(self.kept)
+        # robots given up in the cycles (wedged at a wall or a door) get one more trip
+        for r in self.free:
+            self.failures[r] = min(self.failures[r], self.max_failures - 1)
         self.back_sides, self.back_arcs = set(), {}
         self._goto_phase("settle")
         logger.info("Algorithm 6 done: moving the map onto the estimated medial axis (up to %d trips)", self.axis_shift)
@@ -251,11 +262,24 @@ class AxisTightenMixin:
         known = [r for r in sorted(set(self.kept) | self.axis_pending) if r in xy]
         dist = {r: float(d) for r, d in zip(known, axis.distance([xy[r] for r in known]) if known else [])}
         self._adopt_placed(graph, dist)
+        beta = betti(graph.subgraph(set(self.kept)))
+        if self.axis_beta is None:
+            self.axis_beta = beta
+        elif beta != self.axis_beta_now:
+            # no step of the phase changes β; robots bumped by the trips can (the clean-up
+            # at the end opens a loop round floor)
+            logger.warning("axis: the map's β is %s, was %s at the start of the phase", beta, self.axis_beta)
+        self.axis_beta_now = beta
         far = self._far(axis, xy)
         # far robots whose leaving is a collapse go, farthest first (once the chain beside
         # them stands). Not every map robot whose leaving is a collapse: that thinned the
         # map to single links, and mapping-simple seed 1 lost a loop in truth (β1 2 of 3)
-        gone = collapse_far(graph, set(self.kept), far)
+        # (``axis_thin`` < ``axis_tol``: the robots beyond ``axis_thin`` links go too, when
+        # their leaving is a collapse: a free robot for the next trips)
+        keep = self._final_keep()
+        thin = {r: d for r, d in dist.items() if r in self.kept and d > min(self.axis_thin, self.axis_tol)
+                and (r in far or r not in keep)}
+        gone = collapse_far(graph, set(self.kept), thin)
         self._drop_from_map(gone, "axis: far robots dropped from the map", "axis")
         self.stage_set -= gone
         far = {r: d for r, d in far.items() if r not in gone}
@@ -268,8 +292,21 @@ class AxisTightenMixin:
             occupied = np.array([xy[r] for r in stand], dtype=float).reshape(-1, 2)
             # a side is tried once per pair of places: robot IDs come back at new places
             tried = {k for k, pi, pj in self.axis_tried if (self.place.get(k[0], 0), self.place.get(k[1], 0)) == (pi, pj)}
-            sides = shift_sides(graph.subgraph(set(self.kept)), xy, axis, far, bearings, occupied,
+            # and a far robot gets two trips per place of its own (its two sides along the
+            # chain): robots sent round one that never goes are robots lost to the rest
+            served = {v for v, n in self.axis_served.items() if n >= 2 and self.place.get(v[0], 0) == v[1]}
+            ask = {r: d for r, d in far.items() if (r, self.place.get(r, 0)) not in served}
+            sides = shift_sides(graph.subgraph(set(self.kept)), xy, axis, ask, bearings, occupied,
                                 beta=self.beta, tried=tried)
+            if not sides and self.axis_tried and self.axis_passes < 3 and self.axis_placed > self.axis_pass_start:
+                # the map has changed since those sides were tried: once more from the start,
+                # while the last pass placed a robot (three passes at most)
+                self.axis_passes += 1
+                self.axis_pass_start = self.axis_placed
+                self.axis_tried, self.axis_served = set(), Counter()
+                logger.info("axis: no side left to shift, %d far robots: pass %d, every side may be tried again",
+                            len(far), self.axis_passes + 1)
+                sides = shift_sides(graph.subgraph(set(self.kept)), xy, axis, far, bearings, occupied, beta=self.beta)
         start, side = None, None
         for _, h, apex in sides:  # a free robot already at an apex goes there
             there = [r for r in sorted(usable) if r in xy and float(np.hypot(*(np.asarray(xy[r]) - apex))) < 0.5 * axis.link]
@@ -281,14 +318,27 @@ class AxisTightenMixin:
             occupied = np.array([xy[r] for r in sorted(xy) if r in usable], dtype=float).reshape(-1, 2)
             open_sides = [(g_, h) for g_, h, apex in sides
                           if not len(occupied) or float(np.min(np.hypot(*(occupied - apex).T))) >= 0.5 * axis.link]
+            # the chain the last trip shifted goes on first: a far robot goes only when both
+            # its sides have their apexes, and the robot it frees makes the next trip there
+            last = [r for r in self.axis_last if r in graph]
+            if last and open_sides:
+                hops = nx.multi_source_dijkstra_path_length(graph.subgraph(set(self.kept)), set(last) & set(self.kept)) \
+                    if set(last) & set(self.kept) else {}
+                near = [(g_, h) for g_, h in open_sides if hops.get(h.i, 99) <= 2]
+                open_sides = near or open_sides
             reach = nx.multi_source_dijkstra_path(graph, {h.i for _, h in open_sides}) if open_sides else {}
             start = min((r for r in usable if r in reach), key=lambda r: (len(reach[r]), r), default=None)
             if start is not None:
                 path = list(reversed(reach[start]))
                 side = next(h for _, h in open_sides if h.i == path[-1])
         if start is None:
-            logger.info("axis: done after %d trips, %d placed; %d kept robots still far: %s", self.axis_trips,
-                        self.axis_placed, len(far), sorted(far))
+            logger.info("axis: done after %d trips, %d placed; %d kept robots still far: %s (free robots that may "
+                        "go: %s, sides to shift: %d)", self.axis_trips, self.axis_placed, len(far), sorted(far),
+                        sorted(usable), len(sides))
+            if self.free_loops:
+                # the finished map's clean-up once more: a robot bumped by a trip can open a
+                # triangle, and the map holds a loop round floor (mapping-simple seed 1: β1 4)
+                self._final_free_loops(whole)
             self._prune_dead_ends(whole, set(), self._final_keep(), tips=False)
             self.tightening = False
             self.final = True
@@ -298,6 +348,8 @@ class AxisTightenMixin:
             out.publish["apgvg"] = self._apgvg_blob()
             return
         assert side is not None
+        self.axis_last = (side.i, side.j)
+        self.axis_served[(side.i, self.place.get(side.i, 0))] += 1
         self.axis_tried.add((side.key, self.place.get(side.key[0], 0), self.place.get(side.key[1], 0)))
         self.axis_trips += 1
         self.axis_pending.add(start)

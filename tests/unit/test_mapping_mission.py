@@ -1,7 +1,7 @@
 """The mapping mission (dissertation §4.2, Algorithm 6) end to end in-process on mapping-loop
-(28 robots in the 5 m × 4.5 m "quick-loop" room): the kept robots' Rips sub-complex at their
-true positions is connected, its β1 equals the number of holes of the free space, and every
-kept robot is within r_v of the medial axis."""
+(28 robots in the 5 m × 4.5 m "quick-loop" room), mapping-quick and mapping-simple seed 1:
+the kept robots' Rips sub-complex at their true positions is connected, its β1 equals the
+number of holes of the free space, and every kept robot is within r_v of the medial axis."""
 
 from __future__ import annotations
 
@@ -34,13 +34,14 @@ def medial_axis_samples(poly, step: float = 0.05, clearance: float = 0.2) -> np.
     return np.array([v for v in vor.vertices if poly.contains(Point(v)) and poly.boundary.distance(Point(v)) > clearance])
 
 
-def _run_and_judge(name: str, seed: int) -> tuple[dict, bool, int, float]:
-    """Run a mapping scenario in-process; (summary, connected, β1 of the kept, worst axis distance / r_v)."""
+def _run_and_judge(name: str, seed: int, codec: bool = True) -> tuple[dict, bool, int, float]:
+    """Run a mapping scenario in-process; (summary, connected, β1 of the kept, worst axis distance / r_v).
+    ``codec=False`` passes messages as objects (lossless, tests/unit/test_inproc_codec.py; ~4x faster)."""
     from swarm_runtime.inproc import InprocRun
     from swarm_runtime.scenario import load_scenario
 
     sc = load_scenario(name, {"run.seed": seed})
-    run = InprocRun(sc)
+    run = InprocRun(sc, codec=codec)
     while run.world.tick < int(sc["run"]["max_ticks"]) and not run.done:
         run.step()
     assert run.done
@@ -99,3 +100,16 @@ def test_mapping_quick_topology_holds_on_most_seeds(registered: None) -> None:
         if connected and beta1 == summary["holes"] == summary["hole_loops"]:
             passed.append(seed)
     assert len(passed) >= 8, passed
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(1800)
+def test_mapping_simple_seed1_keeps_three_loops_on_the_medial_axis(registered: None) -> None:
+    """The scenario's seed with its settings, the axis phase included (Round 11 of
+    docs/mapping-rounds.md): β0 = 1, β1 = 3, all three round the holes, and every kept robot
+    within r_v of the medial axis (measured 0.87 r_v; 1.97 r_v with 18 robots beyond
+    without the axis phase). Some five minutes in-process."""
+    summary, connected, beta1, far = _run_and_judge("mapping-simple", 1, codec=False)
+    assert summary["done"] and summary["axis_trips"] > 0
+    assert connected and beta1 == summary["holes"] == summary["hole_loops"] == 3, (connected, beta1)
+    assert far <= 1.0, far

@@ -116,7 +116,11 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
     Algorithm 6 stops, up to N trips move the map's chains that lie more than ``axis_tol``
     (0.8) links from the coordinator's estimate of the medial axis toward it,
     :mod:`coordinator.mapping.tighten` with :mod:`coordinator.mapping.axis_estimate`; the
-    run is the same up to there, and β0, β1 of the map stay in the coordinator's complex).
+    run is the same up to there, and β0, β1 of the map stay in the coordinator's complex;
+    mapping-simple seed 1: 0.87 r_v and none beyond, from 1.97 r_v and 18 beyond),
+    ``axis_thin`` (links, ``axis_tol``: in that phase also the map robots beyond this
+    distance go when their leaving is a collapse; measured lower, it thinned the map to
+    single links).
 
     Options measured and left off (figures in docs/mapping-rounds.md): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),

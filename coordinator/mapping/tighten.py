@@ -14,27 +14,31 @@ those chains toward the estimated axis, one robot at a time:
    Algorithm 4 apex (deployment angles on the map's own links, :func:`deployment_angle`)
    lies in the covered floor, away from every robot and at least ``min_gain`` links nearer
    the axis than ``v`` (:func:`shift_sides`);
-3. the free robot nearest that side travels there (a free robot already standing at the
-   apex goes first; the sides within two links of the last trip's go before the others,
-   so a chain is shifted from one end to the other and each far robot dropped on the way
-   is the next trip's robot; a far robot gets two trips per place of its own; robots given
-   up in the cycles get one more try; when no side is left, every side may be tried
-   again, the map having changed since, while the last pass placed a robot, three passes at
-   most) (the trip of the later cycles: ``follow``
-   along the chain, ``goto`` the apex, scale correction) and joins the map if that keeps
-   the map's β0 and β1 in the coordinator's complex, or if one map robot near it can go
-   and restore them (a shortcut across a corner of the map, :func:`adopt`); otherwise it
-   stays free;
+3. a free robot travels there (the trip of the later cycles: ``follow`` along the chain,
+   ``goto`` the apex, scale correction) and joins the map if that keeps the map's β0 and
+   β1 in the coordinator's complex, or if one map robot near it can go and restore them
+   (a shortcut across a corner of the map, :func:`adopt`); otherwise it stays free;
 4. far robots leave the map, farthest first, whenever leaving is an elementary collapse of
    the map's complex (one map neighbour, or a connected link without a cycle that does not
    bound: the Fig 4.6 test), so β0 and β1 stay; they are free robots for the next trips.
+
+Which trip goes: a free robot already standing at an apex first; then the nearest free robot
+to the sides within two links of the last trip's side, so that a chain is shifted from one
+end to the other and each far robot dropped on the way makes the next trip. A side is tried
+once per pair of places of its ends (robot IDs come back at new places), a far robot gets
+two trips per place of its own, robots given up in the cycles get one more try, and when no
+side is left every side may be tried again while the last pass placed a robot (three passes
+at most).
 
 A wall chain ``v_1 … v_k`` thus gets a parallel chain of apexes one triangle height
 (≈ 0.7 links) toward the axis, and once two neighbouring apexes stand, the wall robot
 between them is a collapse and goes. It ends when no robot is far, no side is left, no
 free robot can go, or after ``axis_shift`` trips, with the finished map's clean-up (loops
-round free floor, dead ends) once more: a robot bumped by a trip can open a triangle. Not in the dissertation (its map is what
-the cycles leave); the coordinator still never sees a position.
+round free floor, dead ends) once more: a robot bumped by a trip can open a triangle.
+Not in the dissertation (its map is what the cycles leave); the coordinator still never
+sees a position. On mapping-simple seed 1 it ends with every kept robot within r_v of the
+true axis (0.87 r_v at most, 47 trips, 88 robots kept, β1 = 3 round the three holes). It needs free robots that can reach the map:
+seeds that end Algorithm 6 with few of them, or with them cut off in a corner, shift little.
 """
 
 from __future__ import annotations

@@ -35,6 +35,9 @@ A wall chain ``v_1 … v_k`` thus gets a parallel chain of apexes one triangle h
 between them is a collapse and goes. It ends when no robot is far, no side is left, no
 free robot can go, or after ``axis_shift`` trips, with the finished map's clean-up (loops
 round free floor, dead ends) once more: a robot bumped by a trip can open a triangle.
+When the map's β in the coordinator's complex is no longer that of the phase's start, a map
+robot that lost one of the map's links first homes back onto its bearings of the phase's
+start (:mod:`coordinator.mapping.repair`, whatever ``repair_links`` says).
 Not in the dissertation (its map is what the cycles leave); the coordinator still never
 sees a position. On mapping-simple seed 1 it ends with every kept robot within r_v of the
 true axis (0.87 r_v at most, 47 trips, 88 robots kept, β1 = 3 round the three holes). It needs free robots that can reach the map:
@@ -220,6 +223,9 @@ class AxisTightenMixin:
         for r in self.free:
             self.failures[r] = min(self.failures[r], self.max_failures - 1)
         self.back_sides, self.back_arcs = set(), {}
+        # the map's links as the phase begins: when a trip bumps a map robot off one of
+        # them and the map's β changes, it homes back (:mod:`coordinator.mapping.repair`)
+        self._record_homes(self._bearings())
         self._goto_phase("settle")
         logger.info("Algorithm 6 done: moving the map onto the estimated medial axis (up to %d trips)", self.axis_shift)
         return True
@@ -266,6 +272,7 @@ class AxisTightenMixin:
         known = [r for r in sorted(set(self.kept) | self.axis_pending) if r in xy]
         dist = {r: float(d) for r, d in zip(known, axis.distance([xy[r] for r in known]) if known else [])}
         self._adopt_placed(graph, dist)
+        self._record_homes(bearings)  # the new robots' links, as first seen
         beta = betti(graph.subgraph(set(self.kept)))
         if self.axis_beta is None:
             self.axis_beta = beta
@@ -274,6 +281,11 @@ class AxisTightenMixin:
             # at the end opens a loop round floor)
             logger.warning("axis: the map's β is %s, was %s at the start of the phase", beta, self.axis_beta)
         self.axis_beta_now = beta
+        if beta != self.axis_beta and self._repair_links(out):
+            # a map robot that lost one of the map's links homes back onto them first
+            # (open-rect seed 2 split in two: β0 = 2)
+            self._goto_phase("repairing")
+            return
         far = self._far(axis, xy)
         # far robots whose leaving is a collapse go, farthest first (once the chain beside
         # them stands). Not every map robot whose leaving is a collapse: that thinned the

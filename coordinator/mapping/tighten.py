@@ -288,10 +288,9 @@ class AxisTightenMixin:
             return
         far = self._far(axis, xy)
         # far robots whose leaving is a collapse go, farthest first (once the chain beside
-        # them stands). Not every map robot whose leaving is a collapse: that thinned the
-        # map to single links, and mapping-simple seed 1 lost a loop in truth (β1 2 of 3)
-        # (``axis_thin`` < ``axis_tol``: the robots beyond ``axis_thin`` links go too, when
-        # their leaving is a collapse: a free robot for the next trips)
+        # them stands); with ``axis_thin`` < ``axis_tol`` the robots beyond ``axis_thin``
+        # links too. Not every map robot whose leaving is a collapse: that thinned the map
+        # to single links, and mapping-simple seed 1 lost a loop in truth (β1 2 of 3)
         keep = self._final_keep()
         thin = {r: d for r, d in dist.items() if r in self.kept and d > min(self.axis_thin, self.axis_tol)
                 and (r in far or r not in keep)}
@@ -300,6 +299,30 @@ class AxisTightenMixin:
         self.stage_set -= gone
         far = {r: d for r, d in far.items() if r not in gone}
         usable = {r for r in self.free if r in self.deployed and self.failures[r] < self.max_failures}
+        start, side, path, sides = self._pick_trip(graph, bearings, axis, xy, far, usable)
+        if start is None:
+            logger.info("axis: done after %d trips, %d placed; %d kept robots still far: %s (free robots that may "
+                        "go: %s, sides to shift: %d)", self.axis_trips, self.axis_placed, len(far), sorted(far),
+                        sorted(usable), sides)
+            self._finish_tighten(whole, out)
+            return
+        assert side is not None
+        self.axis_last = (side.i, side.j)
+        self.axis_served[(side.i, self.place.get(side.i, 0))] += 1
+        self.axis_tried.add((side.key, self.place.get(side.key[0], 0), self.place.get(side.key[1], 0)))
+        self.axis_trips += 1
+        self.axis_pending.add(start)
+        _, adj = self._complex(bearings)
+        logger.info("axis: robot %d to the side %s of far robot %d (%.2f links from the axis)", start, side.key,
+                    side.i, far[side.i])
+        self._start_trips(tick, out, [path], [side], bearings, adj)
+
+    def _pick_trip(self: Any, graph: nx.Graph, bearings: Mapping[int, Mapping[int, float]], axis: AxisEstimate,
+                   xy: Mapping[int, tuple[float, float]], far: Mapping[int, float],
+                   usable: set[int]) -> tuple[int | None, HalfEdge | None, list[int], int]:
+        """The next trip of the phase: (free robot, side, its path to the side's far robot,
+        sides offered); the robot is None when no trip can go (see the module docstring)."""
+        path: list[int] = []
         sides: list = []
         if far and usable and self.axis_trips < self.axis_shift:
             # a free robot that may go is no obstacle: it can be the one that goes there
@@ -347,29 +370,18 @@ class AxisTightenMixin:
             if start is not None:
                 path = list(reversed(reach[start]))
                 side = next(h for _, h in open_sides if h.i == path[-1])
-        if start is None:
-            logger.info("axis: done after %d trips, %d placed; %d kept robots still far: %s (free robots that may "
-                        "go: %s, sides to shift: %d)", self.axis_trips, self.axis_placed, len(far), sorted(far),
-                        sorted(usable), len(sides))
-            if self.free_loops:
-                # the finished map's clean-up once more: a robot bumped by a trip can open a
-                # triangle, and the map holds a loop round floor (mapping-simple seed 1: β1 4)
-                self._final_free_loops(whole)
-            self._prune_dead_ends(whole, set(), self._final_keep(), tips=False)
-            self.tightening = False
-            self.final = True
-            self.done = True
-            self._goto_phase("final")
-            self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
-            out.publish["apgvg"] = self._apgvg_blob()
-            return
-        assert side is not None
-        self.axis_last = (side.i, side.j)
-        self.axis_served[(side.i, self.place.get(side.i, 0))] += 1
-        self.axis_tried.add((side.key, self.place.get(side.key[0], 0), self.place.get(side.key[1], 0)))
-        self.axis_trips += 1
-        self.axis_pending.add(start)
-        _, adj = self._complex(bearings)
-        logger.info("axis: robot %d to the side %s of far robot %d (%.2f links from the axis)", start, side.key,
-                    side.i, far[side.i])
-        self._start_trips(tick, out, [path], [side], bearings, adj)
+        return start, side, path, len(sides)
+
+    def _finish_tighten(self: Any, whole: Mapping[int, set[int]], out: Any) -> None:
+        """End of the phase: the finished map's clean-up once more, and the mission's end."""
+        if self.free_loops:
+            # a robot bumped by a trip can open a triangle, and the map hold a loop round
+            # floor (mapping-simple seed 1: β1 4)
+            self._final_free_loops(whole)
+        self._prune_dead_ends(whole, set(), self._final_keep(), tips=False)
+        self.tightening = False
+        self.final = True
+        self.done = True
+        self._goto_phase("final")
+        self.last_edges = sorted(sorted((a, b)) for a in whole for b in whole[a] if a < b)
+        out.publish["apgvg"] = self._apgvg_blob()

@@ -241,11 +241,6 @@ class AxisTightenMixin:
     def _axis_xy(self: Any, robots: set[int], lay: Mapping) -> dict[int, tuple[float, float]]:
         return {r: lay[(r, self.place.get(r, 0))] for r in robots if (r, self.place.get(r, 0)) in lay}
 
-    def _far(self: Any, axis: AxisEstimate, xy: Mapping[int, tuple[float, float]]) -> dict[int, float]:
-        kept = [r for r in sorted(self.kept) if r in xy]
-        dist = axis.distance([xy[r] for r in kept]) if kept else []
-        return {r: float(d) for r, d in zip(kept, dist) if d > self.axis_tol}
-
     def _adopt_placed(self: Any, graph: nx.Graph, dist: Mapping[int, float]) -> None:
         """Robots placed by the last trips join the map (:func:`adopt`)."""
         for t in sorted(self.axis_pending):
@@ -286,7 +281,7 @@ class AxisTightenMixin:
             # (open-rect seed 2 split in two: β0 = 2)
             self._goto_phase("repairing")
             return
-        far = self._far(axis, xy)
+        far = {r: d for r, d in dist.items() if r in self.kept and d > self.axis_tol}
         # far robots whose leaving is a collapse go, farthest first (once the chain beside
         # them stands); with ``axis_thin`` < ``axis_tol`` the robots beyond ``axis_thin``
         # links too. Not every map robot whose leaving is a collapse: that thinned the map

@@ -169,6 +169,8 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
     1: between trips, a map robot whose map link broke goes home onto its recorded bearings,
     :mod:`coordinator.mapping.repair`, at most ``repair_tries``, 2, per cycle; mapping-quick
     8 of 10 and mapping-loop 10 of 11 as without, mapping-simple seed 1 β1 = 2 as without),
+    ``nudge_max`` (m, 0.08: in the axis phase, how far a map robot may drive toward a map
+    neighbour it lost with neither moved, :func:`coordinator.mapping.repair.pick_nudges`),
     ``last_resort`` (0; 1: when every free robot that could go is held for a loop, the ones
     held before and dropped by the map's clean-up since go back to Λ and the farthest makes
     the trip, :meth:`_last_resort`; a cycle that placed nothing then ends the run only if it
@@ -242,6 +244,7 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
         self.fragile_near = bool(m.get("fragile_near", 1))
         self.repair_links = bool(m.get("repair_links", 0))
         self.repair_tries = int(m.get("repair_tries", 2))
+        self.nudge_max = float(m.get("nudge_max", 0.08))
         self.last_resort = bool(m.get("last_resort", 0))
         self.last_resorts = 0
         self.final_pockets = int(m.get("final_pockets", 0))
@@ -253,7 +256,7 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
         self.squeezed = 0
         self.unheld = 0
         self.link_homes: dict[int, dict[int, float]] = {}
-        self.repair_count: dict[tuple[int, int], int] = {}
+        self.repair_count: dict[tuple[int, ...], int] = {}
         self.repairs = 0
         self.thin_cycles = bool(m.get("thin_cycles", 1))
         self.prune = bool(m.get("prune", 1))

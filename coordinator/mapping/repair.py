@@ -15,7 +15,15 @@ are seen, and the robot whose current bearings to the neighbours it still sees a
 §2.2.1, desired bearings in its own frame, which does not turn). Each broken link is tried
 ``repair_tries`` times; after that it is forgotten.
 
-:func:`pick_repairs` is the pure part; :class:`LinkRepairMixin` is its glue in the mission.
+A link can also go with neither robot pushed: a placement's scale correction leaves a link
+at r_v minus a few millimetres, and a later robot at the same spacing sees it from 1.002
+r_v (open-rect seed 2, axis phase: the map split in two, β0 = 2). Homing cannot mend that
+(both stand where they were recorded, to within the homing's tolerance), so in the axis
+phase (:mod:`coordinator.mapping.tighten`) one of the two drives toward its recorded
+bearing of the other until it is in sight again, ``scale_eps`` further, at most
+``nudge_max`` metres (:func:`pick_nudges`; the ``openloop`` task with ``until``).
+
+:func:`pick_repairs` and :func:`pick_nudges` are the pure part; :class:`LinkRepairMixin` is its glue in the mission.
 """
 
 from __future__ import annotations
@@ -25,7 +33,7 @@ import math
 from collections.abc import Collection, Mapping
 from typing import Any
 
-__all__ = ["bearing_drift", "pick_repairs", "LinkRepairMixin"]
+__all__ = ["bearing_drift", "pick_repairs", "pick_nudges", "LinkRepairMixin"]
 
 logger = logging.getLogger(__name__)
 
@@ -108,6 +116,59 @@ def pick_repairs(
     return out
 
 
+def pick_nudges(
+    homes: Mapping[int, Mapping[int, float]],
+    bearings: Mapping[int, Mapping[int, float]],
+    members: Collection[int],
+    busy: Collection[int] = (),
+) -> dict[int, tuple[float, int]]:
+    """Map robots to nudge toward a map neighbour they lost: robot -> (direction, neighbour).
+
+    For each map link recorded in ``homes`` that neither end sees now and that no robot of
+    ``busy`` is on, the end to move is the one whose other recorded neighbours, still in
+    sight, lie most nearly in the direction of the lost one (moving toward it stretches
+    its other links least: the largest ``-cos`` of the angle between a neighbour's
+    recorded bearing and the move is smallest); ties go to the lower ID. The direction is
+    the recorded bearing (rad, the robot's own frame, which does not turn).
+
+    Examples
+    --------
+    Robots 1 and 2 lost their link. Robot 1's other neighbour 3 lies behind it, robot 2's
+    neighbour 4 lies ahead of it (toward 1): 2 goes, along its recorded bearing to 1.
+
+    >>> homes = {1: {2: 0.0, 3: math.pi}, 2: {1: math.pi, 4: 3.0}}
+    >>> now = {1: {3: math.pi}, 2: {4: 3.0}, 3: {}, 4: {}}
+    >>> d, n = pick_nudges(homes, now, {1, 2, 3, 4})[2]
+    >>> round(d, 4), n
+    (3.1416, 1)
+    """
+    members = set(members)
+    busy = set(busy)
+    out: dict[int, tuple[float, int]] = {}
+    for r in sorted(homes):
+        for n in sorted(homes[r]):
+            if r not in members or n not in members or r not in bearings or n not in bearings:
+                continue
+            if n in bearings[r] or r in bearings[n] or {r, n} & (busy | set(out)):
+                continue
+            if any(v[1] in (r, n) for v in out.values()):
+                continue
+            best: tuple[float, int] | None = None
+            for x, y in ((r, n), (n, r)):
+                if y not in homes.get(x, {}):
+                    continue
+                way = homes[x][y]
+                stretch = max((-math.cos(b - way) for k, b in homes[x].items() if k != y and k in bearings[x]),
+                              default=-1.0)
+                if best is None or stretch < best[0] - 1e-9:
+                    best = (stretch, x)
+            if best is not None:
+                x = best[1]
+                y = n if x == r else r
+                out[x] = (float(homes[x][y]), y)
+    return out
+
+
 class LinkRepairMixin:
     """Glue of :func:`pick_repairs` in the mapping mission (option ``repair_links``).
 
@@ -123,17 +184,33 @@ class LinkRepairMixin:
             for n, b in bearings.get(r, {}).items():
                 if n in members:
                     home.setdefault(n, b)
-        for r in list(self.link_homes):
-            if r not in members:
-                del self.link_homes[r]  # it left the map: a new place, a new record
+        gone = [r for r in self.link_homes if r not in members]
+        for r in gone:
+            del self.link_homes[r]  # it left the map: a new place, a new record
+        if gone:
+            for home in self.link_homes.values():
+                for r in gone:
+                    home.pop(r, None)  # and the others' links to it went with it
 
-    def _repair_links(self, out: Any) -> bool:
-        """Send map robots whose links broke home; True when any went."""
+    def _repair_links(self, out: Any, nudge: bool = False) -> bool:
+        """Send map robots whose links broke home; True when any went. With ``nudge``, the
+        links that homing cannot mend get a nudge (:func:`pick_nudges`)."""
         bearings = self._bearings()
         self._record_homes(bearings)
-        picks = pick_repairs(self.link_homes, bearings, self._map_robots() & set(self.deployed),
-                             busy=set(self.waiting))
+        members = self._map_robots() & set(self.deployed)
+        picks = pick_repairs(self.link_homes, bearings, members, busy=set(self.waiting))
         sent = False
+        if nudge:
+            busy = set(self.waiting) | set(picks)
+            for r, (way, n) in sorted(pick_nudges(self.link_homes, bearings, members, busy).items()):
+                key = (self.stage, r, n)
+                self.repair_count[key] = self.repair_count.get(key, 0) + 1
+                if self.repair_count[key] > self.repair_tries:
+                    continue
+                logger.info("cycle %d: map robot %d lost map robot %d by a hair: nudged toward it", self.stage, r, n)
+                out.tasks.append(self._task(r, "openloop", dir=way, until=float(n), dist=self.nudge_max))
+                self.repairs += 1
+                sent = True
         for r, desired in sorted(picks.items()):
             key = (self.stage, r)
             self.repair_count[key] = self.repair_count.get(key, 0) + 1

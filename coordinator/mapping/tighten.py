@@ -37,7 +37,9 @@ free robot can go, or after ``axis_shift`` trips, with the finished map's clean-
 round free floor, dead ends) once more: a robot bumped by a trip can open a triangle.
 When the map's β in the coordinator's complex is no longer that of the phase's start, a map
 robot that lost one of the map's links first homes back onto its bearings of the phase's
-start (:mod:`coordinator.mapping.repair`, whatever ``repair_links`` says).
+start (:mod:`coordinator.mapping.repair`, whatever ``repair_links`` says), and a link
+lost with neither robot moved (a link left a hair inside r_v) is mended by a nudge of one
+of its robots toward the other (at most ``nudge_max``, 0.08 m; open-rect seed 2).
 Not in the dissertation (its map is what the cycles leave); the coordinator still never
 sees a position. On mapping-simple seed 1 it ends with every kept robot within r_v of the
 true axis (0.87 r_v at most, 47 trips, 88 robots kept, β1 = 3 round the three holes). It needs free robots that can reach the map:
@@ -274,9 +276,12 @@ class AxisTightenMixin:
         elif beta != self.axis_beta_now:
             # no step of the phase changes β; robots bumped by the trips can (the clean-up
             # at the end opens a loop round floor)
-            logger.warning("axis: the map's β is %s, was %s at the start of the phase", beta, self.axis_beta)
+            if beta != self.axis_beta:
+                logger.warning("axis: the map's β is %s, was %s at the start of the phase", beta, self.axis_beta)
+            else:
+                logger.info("axis: the map's β is back to %s", beta)
         self.axis_beta_now = beta
-        if beta != self.axis_beta and self._repair_links(out):
+        if beta != self.axis_beta and self._repair_links(out, nudge=True):
             # a map robot that lost one of the map's links homes back onto them first
             # (open-rect seed 2 split in two: β0 = 2)
             self._goto_phase("repairing")

@@ -18,7 +18,11 @@ beacon, :data:`swarm_msgs.BASE_ID`) in its own frame, and touch sectors. The coo
     Drive ``dist`` metres in direction ``dir`` (own frame; relative to the bearing of
     ``ids[0]`` at the start when ``rel`` = 1) by odometry. ``test`` = 1 makes it the test
     drive of §3.3.1 case iv: go, come back, report ``blocked``. ``back_on_loss`` = 1 drives
-    back when the single visual link to ``ids[0]`` is lost until it returns.
+    back when the single visual link to ``ids[0]`` is lost until it returns. ``until`` =
+    a robot ID: the drive ends ``arrived`` ``scale_eps`` past the point where that robot
+    comes into sight, and if it has not by ``dist`` the robot drives back to its start and
+    ends ``stuck`` (the nudge that mends a link lost by millimetres,
+    :func:`coordinator.mapping.repair.pick_nudges`).
 ``scale``
     Scale correction (§3.3.2): move away from the references ``ids`` (opposite to their
     mean bearing) until a link breaks, then back until every link has returned, plus a
@@ -122,6 +126,7 @@ class CoverageBehaviour(Behaviour):
     def _reset_task_state(self) -> None:
         self.status = "idle"
         self.phase = "start"
+        self.past_from = 0.0  # openloop ``until``: progress (m) where the robot came into sight
         self.t_task = 0.0
         self.odo = [0.0, 0.0]
         self.good = 0
@@ -273,9 +278,19 @@ class CoverageBehaviour(Behaviour):
             self.phase = "out"
         ux, uy = math.cos(self.dir), math.sin(self.dir)
         progress = self.odo[0] * ux + self.odo[1] * uy
+        until = int(p["until"]) if "until" in p else None
+        if self.phase == "out" and until is not None and until in bearings:
+            self.phase = "past"
+            self.past_from = progress
+        if self.phase == "past":
+            if progress - self.past_from >= self.scale_eps:
+                return self._finish("arrived")
+            return ux * speed, uy * speed
         if self.phase == "out":
             if p.get("back_on_loss", 0.0) and ref is not None and ref not in bearings:
                 self.phase = "regain"
+            elif until is not None and progress >= dist:
+                self.phase = "back"
             elif self._blocked_towards((ux, uy), contacts):
                 self.blocked = 1
                 if p.get("test", 0.0):
@@ -303,7 +318,7 @@ class CoverageBehaviour(Behaviour):
             return -ux * speed, -uy * speed
         if self.phase == "back":
             if progress <= 0.0 or self.t_task > self.goto_timeout:
-                return self._finish("arrived")
+                return self._finish("stuck" if until is not None else "arrived")
             return -ux * speed, -uy * speed
         return self._finish("arrived")
 

@@ -191,3 +191,19 @@ def test_goto_with_noise_aware_tolerance_arrives_sooner_at_sigma_pi_36():
         times[c], errs[c] = np.mean(t_all), np.mean(e_all)
     assert times[1.5] < times[0.0]
     assert errs[1.5] < 0.06
+
+
+def test_openloop_until_stops_just_past_the_robot_coming_into_sight_or_comes_back():
+    heading = -0.7  # the robot's frame is turned; the drive is along its own bearing
+    beh = CoverageBehaviour(0, CFG, np.random.default_rng(0))
+    target = (1.03 * math.cos(0.4), 1.03 * math.sin(0.4))  # 3 cm out of sight along 0.4 rad
+    beh.on_task(Task(robot_id=0, seq=1, kind="openloop", params={"n": 1.0, "dir": 0.4 - heading, "until": 7.0, "dist": 0.08}))
+    x, act = simulate(beh, (0.0, 0.0), heading, {7: target}, 200)
+    assert act.status == "arrived"
+    # in sight again (within r_v) and about scale_eps (0.03 m) past the point where it came in
+    assert 1.0 - 0.03 - 0.012 < np.hypot(*(np.asarray(target) - x)) <= 1.0 - 0.03 + 0.001
+    assert abs(math.atan2(x[1], x[0]) - 0.4) < 1e-6  # straight along the bearing
+    far = (1.2 * math.cos(0.4), 1.2 * math.sin(0.4))  # 20 cm out: not in sight within 8 cm
+    beh.on_task(Task(robot_id=0, seq=2, kind="openloop", params={"n": 2.0, "dir": 0.4 - heading, "until": 7.0, "dist": 0.08}))
+    x, act = simulate(beh, (0.0, 0.0), heading, {7: far}, 200)
+    assert act.status == "stuck" and np.hypot(*x) < 0.031  # back where it started

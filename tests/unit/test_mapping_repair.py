@@ -71,3 +71,50 @@ def test_a_neighbour_that_did_not_move_is_not_sent_home() -> None:
     now = bearings_of(moved)
     assert not set(now[5]) & set(homes[5])
     assert pick_repairs(homes, now, set(LATTICE)) == {}
+
+
+def test_a_link_lost_by_a_hair_gets_a_nudge_that_brings_it_back() -> None:
+    from coordinator.mapping.repair import pick_nudges
+
+    # the link 2-5 recorded at 0.998 m; 5 then 4 mm further out (the filter's noise, a
+    # graze): the link is gone, and neither robot has moved enough for homing to mend it
+    at = dict(LATTICE)
+    u = np.subtract(LATTICE[5], LATTICE[2]) / math.dist(LATTICE[5], LATTICE[2])
+    at[5] = tuple(np.asarray(LATTICE[2]) + 0.998 * u)
+    homes = bearings_of(at)
+    assert 5 in homes[2]
+    now_xy = dict(at)
+    now_xy[5] = tuple(np.asarray(LATTICE[2]) + 1.002 * u)
+    now = bearings_of(now_xy)
+    assert 5 not in now[2] and pick_repairs(homes, now, set(LATTICE)) == {}
+    picks = pick_nudges(homes, now, set(LATTICE))
+    assert len(picks) == 1
+    (x, (way, other)), = picks.items()
+    assert {x, other} == {2, 5} and way == homes[x][other]
+    # drive the nudge on true positions: along the recorded bearing until the other is in
+    # sight, 3 cm further; every recorded link is back and none is lost
+    p = np.asarray(now_xy[x], float)
+    step = 0.001 * np.array([math.cos(way), math.sin(way)])
+    moved = 0.0
+    while math.dist(p, now_xy[other]) >= R_V and moved < 0.08:
+        p, moved = p + step, moved + 0.001
+    p = p + 30 * step
+    after = bearings_of({**now_xy, x: tuple(p)})
+    assert all(set(homes[r]) <= set(after[r]) for r in homes)
+    # nothing to nudge when the link stands, when a robot of it is busy or off the map
+    assert pick_nudges(homes, bearings_of(at), set(LATTICE)) == {}
+    assert pick_nudges(homes, now, set(LATTICE), busy={2}) == {}
+    assert pick_nudges(homes, now, set(LATTICE) - {5}) == {}
+
+
+def test_the_nudge_goes_to_the_end_whose_other_links_it_stretches_least() -> None:
+    from coordinator.mapping.repair import pick_nudges
+
+    # 1 and 2 lost their link (1 -> 2 along +x). 1's other neighbour is behind it
+    # (-x), 2's is beside 1 (toward it): moving 2 toward 1 stretches nothing
+    homes = {1: {2: 0.0, 3: math.pi}, 2: {1: math.pi, 4: math.pi - 0.3}}
+    now = {1: {3: math.pi}, 2: {4: math.pi - 0.3}, 3: {1: 0.0}, 4: {2: -0.3}}
+    assert pick_nudges(homes, now, {1, 2, 3, 4}) == {2: (math.pi, 1)}
+    homes = {1: {2: 0.0, 3: 0.3}, 2: {1: math.pi, 4: 0.0}}
+    now = {1: {3: 0.3}, 2: {4: 0.0}, 3: {}, 4: {}}
+    assert pick_nudges(homes, now, {1, 2, 3, 4}) == {1: (0.0, 2)}

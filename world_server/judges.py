@@ -113,6 +113,9 @@ class MappingJudge(CoverageJudge):
             "hex_packing_count": hexn,
             "apgvg_cycles": summary.get("apgvg_cycles"),
             "deployments": summary.get("deployments"),
+            # the axis phase after Algorithm 6 (coordinator/mapping/tighten.py)
+            "axis_trips": summary.get("axis_trips", 0),
+            "axis_placed": summary.get("axis_placed", 0),
         })
         return m
 

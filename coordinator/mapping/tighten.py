@@ -72,7 +72,8 @@ logger = logging.getLogger(__name__)
 def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis: AxisEstimate,
                 far: Mapping[int, float], bearings: Mapping[int, Mapping[int, float]],
                 occupied: np.ndarray, beta: float = 0.0, tried: set[tuple[int, int, int]] = frozenset(),
-                min_gain: float = 0.3, clearance: float = 0.5) -> list[tuple[float, HalfEdge, np.ndarray]]:
+                min_gain: float = 0.3, clearance: float = 0.5, prefer_join: bool = True,
+                reach: float = 1.1) -> list[tuple[float, HalfEdge, np.ndarray]]:
     """Best side per far robot to place a robot at, with its gain in links and its apex
     (layout frame), best first.
 
@@ -93,6 +94,12 @@ def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis
         one of them is no place for a new robot.
     tried : set
         Side keys not to offer again.
+    prefer_join : bool
+        Of a far robot's sides, prefer one whose apex lies within ``reach`` links (layout)
+        of robots in two pieces of the robot's link (its map neighbours and their links),
+        then the largest gain: the apex then brings the robot nearer to leaving by a
+        collapse (mapping-simple seed 2: the second apex of a chain robot went on the first
+        apex's own side, and the robot could not go). False: the largest gain only.
 
     Examples
     --------
@@ -116,6 +123,8 @@ def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis
         if v not in map_graph or v not in xy:
             continue
         pv = np.asarray(xy[v], dtype=float)
+        lk = [u for u in map_graph.neighbors(v) if u in xy]
+        pieces = [set(c) for c in nx.connected_components(map_graph.subgraph(lk))]
         for w in sorted(map_graph.neighbors(v)):
             if w not in xy or w not in bearings.get(v, {}) or v not in bearings.get(w, {}):
                 continue
@@ -137,9 +146,17 @@ def shift_sides(map_graph: nx.Graph, xy: Mapping[int, tuple[float, float]], axis
                 if len(occupied) and float(np.min(np.hypot(*(occupied - apex).T))) < clearance * axis.link:
                     continue
                 gain = dv - float(axis.distance(apex)[0])
-                if gain >= min_gain and (v not in best or gain > best[v][0]):
-                    best[v] = (gain, HalfEdge(v, w, sigma, d, "frontier", "axis"), apex)
-    return sorted(best.values(), key=lambda t: (-t[0], t[1].key))
+                if gain < min_gain:
+                    continue
+                # which pieces of v's link the new robot would touch: one that joins
+                # two of them brings v nearer to a collapse (a chain v1-v2-v3 with an
+                # apex on v1v2 wants the next on v2v3, not on the apex's own side)
+                near = {u for u in lk if float(np.hypot(*(np.asarray(xy[u], dtype=float) - apex))) <= reach * axis.link}
+                joins = sum(1 for c in pieces if c & (near | {w}))
+                score = (min(joins, 2) if prefer_join else 0, gain)
+                if v not in best or score > best[v][0]:
+                    best[v] = (score, HalfEdge(v, w, sigma, d, "frontier", "axis"), apex)
+    return sorted(((sc[1], h, a) for sc, h, a in best.values()), key=lambda t: (-t[0], t[1].key))
 
 
 def collapse_far(graph: nx.Graph, members: set[int], far: Mapping[int, float]) -> set[int]:

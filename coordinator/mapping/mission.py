@@ -120,7 +120,10 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
     mapping-simple seed 1: 0.87 r_v and none beyond, from 1.97 r_v and 18 beyond),
     ``axis_thin`` (links, ``axis_tol``: in that phase also the map robots beyond this
     distance go when their leaving is a collapse; measured lower, it thinned the map to
-    single links).
+    single links), ``axis_slide`` (0 = off; N: in that phase, once no trip can go, map
+    robots estimated more than ``slide_tol`` (0.5) links off the axis step toward it by up
+    to ``slide_step`` (0.25) links keeping their map links, each at most N times,
+    :mod:`coordinator.mapping.slide`).
 
     Options measured and left off (figures in docs/mapping-rounds.md): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),
@@ -273,6 +276,14 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
         self.axis_shift = int(m.get("axis_shift", 0))
         self.axis_tol = float(m.get("axis_tol", 0.8))
         self.axis_thin = float(m.get("axis_thin", self.axis_tol))
+        self.axis_slide = int(m.get("axis_slide", 0))
+        self.slide_tol = float(m.get("slide_tol", 0.5))
+        self.slide_step = float(m.get("slide_step", 0.25))
+        self.axis_slid: Counter[int] = Counter()  # robot -> slides so far
+        self.axis_sliding: set[int] = set()  # robots that slid since the last plan
+        self.axis_slide_refs: dict[int, tuple[int, ...]] = {}  # their map neighbours as they went
+        self.axis_slides = 0
+        self.axis_unslid = 0  # slides taken back (a map link lost)
         self.tightening = False
         self.axis_tried: set[tuple[tuple[int, int, int], int, int]] = set()  # (side, places of its ends)
         self.axis_pending: set[int] = set()
@@ -954,6 +965,8 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
             "trip_batches": {str(k): v for k, v in sorted(self.trip_batches.items())},
             "axis_trips": self.axis_trips,
             "axis_placed": self.axis_placed,
+            "axis_slides": self.axis_slides,
+            "axis_slides_back": self.axis_unslid,
             "map_drops": dict(self.map_drops),
             "kept": sorted(self.kept),
             "kept_roles": {str(r): role for r, (_, role) in sorted(self.kept.items())},

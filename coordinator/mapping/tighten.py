@@ -63,6 +63,7 @@ from coordinator.coverage.placement import apex_offset
 from coordinator.mapping.axis_estimate import AxisEstimate, estimate_axis
 from coordinator.mapping.free_loops import betti, graph_triangles
 from coordinator.mapping.redundant import is_redundant
+from coordinator.mapping.slide import slide_bearings, slide_targets
 
 __all__ = ["shift_sides", "collapse_far", "adopt", "AxisTightenMixin"]
 
@@ -286,6 +287,9 @@ class AxisTightenMixin:
         known = [r for r in sorted(set(self.kept) | self.axis_pending) if r in xy]
         dist = {r: float(d) for r, d in zip(known, axis.distance([xy[r] for r in known]) if known else [])}
         self._adopt_placed(graph, dist)
+        if self.axis_sliding and self._settle_slides(bearings, out):
+            self._goto_phase("settle")
+            return
         self._record_homes(bearings)  # the new robots' links, as first seen
         beta = betti(graph.subgraph(set(self.kept)))
         if self.axis_beta is None:
@@ -317,6 +321,9 @@ class AxisTightenMixin:
         far = {r: d for r, d in far.items() if r not in gone}
         usable = {r for r in self.free if r in self.deployed and self.failures[r] < self.max_failures}
         start, side, path, sides = self._pick_trip(graph, bearings, axis, xy, far, usable)
+        if start is None and self._slide(graph, bearings, axis, xy, dist, out):
+            self._goto_phase("settle")
+            return
         if start is None:
             logger.info("axis: done after %d trips, %d placed; %d kept robots still far: %s (free robots that may "
                         "go: %s, sides to shift: %d)", self.axis_trips, self.axis_placed, len(far), sorted(far),
@@ -333,6 +340,61 @@ class AxisTightenMixin:
         logger.info("axis: robot %d to the side %s of far robot %d (%.2f links from the axis)", start, side.key,
                     side.i, far[side.i])
         self._start_trips(tick, out, [path], [side], bearings, adj)
+
+    def _slide(self: Any, graph: nx.Graph, bearings: Mapping[int, Mapping[int, float]], axis: AxisEstimate,
+               xy: Mapping[int, tuple[float, float]], dist: Mapping[int, float], out: Any) -> bool:
+        """Map robots far off the axis step toward it (:mod:`coordinator.mapping.slide`);
+        True when any went."""
+        if self.axis_slide <= 0:
+            return False
+        skip = {r for r in self.kept if self.axis_slid[r] >= self.axis_slide}
+        targets = slide_targets(graph, set(self.kept), xy, axis, dist, tol=self.slide_tol, step=self.slide_step,
+                                skip=skip)
+        for v, target in sorted(targets.items()):
+            refs = [n for n in graph.neighbors(v) if n in self.kept]
+            desired = slide_bearings(v, target, xy, bearings.get(v, {}), refs)
+            if len(desired) < 2:
+                continue
+            self.axis_slide_refs[v] = tuple(sorted(desired))  # its map links as it goes
+            out.tasks.append(self._task(v, "goto", waypoints=(tuple(sorted(desired.items())),)))
+            self.axis_slid[v] += 1
+            self.axis_slides += 1
+            self.axis_sliding.add(v)
+        if self.axis_sliding:
+            logger.info("axis: %d map robots slide toward the axis: %s", len(self.axis_sliding), sorted(self.axis_sliding))
+        return bool(self.axis_sliding)
+
+    def _settle_slides(self: Any, bearings: Mapping[int, Mapping[int, float]], out: Any) -> bool:
+        """After a round of slides: a robot that kept every map link has a new home; one
+        that lost one goes back onto its recorded bearings and slides no more. True when
+        any goes back."""
+        members = set(self.kept)
+        back = False
+        for v in sorted(self.axis_sliding & members):
+            home = self.link_homes.get(v, {})
+            seen = bearings.get(v, {})
+            lost = sorted(n for n in self.axis_slide_refs.get(v, ()) if n in members and n not in seen
+                          and v not in bearings.get(n, {}))
+            if not lost:
+                self._rehome({v}, bearings)
+                continue
+            self.axis_slid[v] = max(self.axis_slid[v], self.axis_slide)
+            self.axis_unslid += 1
+            desired = {k: b for k, b in home.items() if k in seen}
+            logger.info("axis: robot %d lost map robots %s sliding: back", v, lost)
+            if len(desired) >= 2:
+                out.tasks.append(self._task(v, "goto", waypoints=(tuple(sorted(desired.items())),)))
+                back = True
+        self.axis_sliding = set()
+        return back
+
+    def _rehome(self: Any, robots: set[int], bearings: Mapping[int, Mapping[int, float]]) -> None:
+        """Forget the recorded links of ``robots`` and record them anew where they stand."""
+        for r in robots:
+            self.link_homes.pop(r, None)
+            for home in self.link_homes.values():
+                home.pop(r, None)
+        self._record_homes(bearings)
 
     def _pick_trip(self: Any, graph: nx.Graph, bearings: Mapping[int, Mapping[int, float]], axis: AxisEstimate,
                    xy: Mapping[int, tuple[float, float]], far: Mapping[int, float],

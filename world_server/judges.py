@@ -116,6 +116,7 @@ class MappingJudge(CoverageJudge):
             # the axis phase after Algorithm 6 (coordinator/mapping/tighten.py)
             "axis_trips": summary.get("axis_trips", 0),
             "axis_placed": summary.get("axis_placed", 0),
+            "axis_slides": summary.get("axis_slides", 0),
         })
         return m
 

@@ -13,7 +13,8 @@ those chains toward the estimated axis, one robot at a time:
 2. for each far robot, of the two sides of each of its map links ``{v, w}``, the one whose
    Algorithm 4 apex (deployment angles on the map's own links, :func:`deployment_angle`)
    lies in the covered floor, away from every robot and at least ``min_gain`` links nearer
-   the axis than ``v`` (:func:`shift_sides`);
+   the axis than ``v`` (:func:`shift_sides`), an apex that joins two pieces of ``v``'s
+   link first (the next apex along a chain, not one on the last apex's own side);
 3. a free robot travels there (the trip of the later cycles: ``follow`` along the chain,
    ``goto`` the apex, scale correction) and joins the map if that keeps the map's β0 and
    β1 in the coordinator's complex, or if one map robot near it can go and restore them
@@ -32,8 +33,11 @@ at most).
 
 A wall chain ``v_1 … v_k`` thus gets a parallel chain of apexes one triangle height
 (≈ 0.7 links) toward the axis, and once two neighbouring apexes stand, the wall robot
-between them is a collapse and goes. It ends when no robot is far, no side is left, no
-free robot can go, or after ``axis_shift`` trips, with the finished map's clean-up (loops
+between them is a collapse and goes. When no trip can go and ``axis_slide`` > 0, the far
+map robots slide toward the axis themselves, keeping their map links
+(:mod:`coordinator.mapping.slide`), and the trips go on from the new places. It ends
+when no robot is far, no side is left, no free robot can go and nothing slides, or after
+``axis_shift`` trips, with the finished map's clean-up (loops
 round free floor, dead ends) once more: a robot bumped by a trip can open a triangle.
 When the map's β in the coordinator's complex is no longer that of the phase's start, a map
 robot that lost one of the map's links first homes back onto its bearings of the phase's

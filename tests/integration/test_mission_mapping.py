@@ -48,14 +48,16 @@ def test_mapping_quick_builds_a_gvg_with_the_right_topology(procs, tmp_path):
 
 # The axis phase after Algorithm 6 (coordinator/mapping/tighten.py) over Zenoh: mapping-quick
 # passes geometry without it, so a tolerance of 0.4 links makes it move the map's robots
-# the coordinator's estimate puts farthest off the axis (seed 1: one trip, one robot placed,
-# in-process). Its trips, placements and collapses must leave the same map topology, every
+# the coordinator's estimate puts farthest off the axis (seed 1 in-process: one trip, one
+# robot placed, then one map robot slides, with slide_tol 0.3). Its trips, placements,
+# collapses and slides must leave the same map topology, every
 # kept robot within r_v of the true axis, and the distributed run must reproduce the
 # in-process one. About 50 s.
 @pytest.mark.timeout(900)
 def test_mapping_quick_with_the_axis_phase_over_zenoh(procs, tmp_path):
     p = procs.swarm("run", "mapping-quick", "--out", str(tmp_path), "--run-id", "mqa", "--quiet",
-                    "--set", "mission.axis_shift=10", "--set", "mission.axis_tol=0.4")
+                    "--set", "mission.axis_shift=10", "--set", "mission.axis_tol=0.4",
+                    "--set", "mission.axis_slide=2", "--set", "mission.slide_tol=0.3")
     _, err = p.communicate(timeout=600)
     res = json.loads((tmp_path / "mqa" / "result.json").read_text())
     from swarm_runtime.inproc import run_inproc
@@ -65,7 +67,7 @@ def test_mapping_quick_with_the_axis_phase_over_zenoh(procs, tmp_path):
     assert again["state_digest"] == res["state_digest"]
     assert p.returncode == 0, err.decode()[-2000:]
     m = res["metrics"]
-    assert m["axis_trips"] >= 1 and m["axis_placed"] >= 1  # the phase moved the map
+    assert m["axis_trips"] >= 1 and m["axis_placed"] >= 1 and m["axis_slides"] >= 1  # the phase moved the map
     assert m["kept_beta0"] == 1 and m["kept_beta1"] == m["holes"] == m["kept_hole_loops"] == 1
     assert m["share_within_rv_of_medial_axis"] == 1.0
     assert res["runtime"]["missed_cmds"] == 0

@@ -283,6 +283,7 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
         self.axis_sliding: set[int] = set()  # robots that slid since the last plan
         self.axis_slide_refs: dict[int, tuple[int, ...]] = {}  # their map neighbours as they went
         self.axis_slides = 0
+        self.axis_good_links: set[frozenset[int]] | None = None  # the map's links when its β was last right
         self.axis_unslid = 0  # slides taken back (a map link lost)
         self.tightening = False
         self.axis_tried: set[tuple[tuple[int, int, int], int, int]] = set()  # (side, places of its ends)

@@ -59,6 +59,7 @@ def pick_repairs(
     busy: Collection[int] = (),
     min_refs: int = 2,
     min_drift: float = 0.01,
+    links: Collection[frozenset[int]] | None = None,
 ) -> dict[int, dict[int, float]]:
     """Map robots to send home, each with the desired bearings (rad, own frame) to use.
 
@@ -78,6 +79,9 @@ def pick_repairs(
         RMS bearing drift (rad) below which a robot has not moved and is not sent: when
         the robot that moved sees too few of its references, homing its neighbour, which
         stands where it stood, would not mend the link (mapping-quick seed 4).
+    links : Collection[frozenset[int]], optional
+        Only these links are mended (the axis phase: the links of the map's last state
+        with the right β; a link lost long before, with nothing changed by it, stays lost).
 
     Returns
     -------
@@ -101,6 +105,8 @@ def pick_repairs(
         for n in sorted(homes[r]):
             if n not in members or n not in bearings or n in bearings[r] or r in bearings[n]:
                 continue  # not a map link, or still seen from one end (a flicker)
+            if links is not None and frozenset((r, n)) not in links:
+                continue
             if r in out or n in out:
                 continue  # one of the two is already going home
             best: tuple[float, int] | None = None
@@ -121,6 +127,7 @@ def pick_nudges(
     bearings: Mapping[int, Mapping[int, float]],
     members: Collection[int],
     busy: Collection[int] = (),
+    links: Collection[frozenset[int]] | None = None,
 ) -> dict[int, tuple[float, int]]:
     """Map robots to nudge toward a map neighbour they lost: robot -> (direction, neighbour).
 
@@ -150,6 +157,8 @@ def pick_nudges(
             if r not in members or n not in members or r not in bearings or n not in bearings:
                 continue
             if n in bearings[r] or r in bearings[n] or {r, n} & (busy | set(out)):
+                continue
+            if links is not None and frozenset((r, n)) not in links:
                 continue
             if any(v[1] in (r, n) for v in out.values()):
                 continue
@@ -192,17 +201,18 @@ class LinkRepairMixin:
                 for r in gone:
                     home.pop(r, None)  # and the others' links to it went with it
 
-    def _repair_links(self, out: Any, nudge: bool = False) -> bool:
+    def _repair_links(self, out: Any, nudge: bool = False, links: Any = None) -> bool:
         """Send map robots whose links broke home; True when any went. With ``nudge``, the
-        links that homing cannot mend get a nudge (:func:`pick_nudges`)."""
+        links that homing cannot mend get a nudge (:func:`pick_nudges`); with ``links``,
+        only those links are mended."""
         bearings = self._bearings()
         self._record_homes(bearings)
         members = self._map_robots() & set(self.deployed)
-        picks = pick_repairs(self.link_homes, bearings, members, busy=set(self.waiting))
+        picks = pick_repairs(self.link_homes, bearings, members, busy=set(self.waiting), links=links)
         sent = False
         if nudge:
             busy = set(self.waiting) | set(picks)
-            for r, (way, n) in sorted(pick_nudges(self.link_homes, bearings, members, busy).items()):
+            for r, (way, n) in sorted(pick_nudges(self.link_homes, bearings, members, busy, links).items()):
                 key = (self.stage, r, n)
                 self.repair_count[key] = self.repair_count.get(key, 0) + 1
                 if self.repair_count[key] > self.repair_tries:

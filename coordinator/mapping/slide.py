@@ -63,7 +63,7 @@ def slide_targets(graph: nx.Graph, members: Collection[int], xy: Mapping[int, tu
     Returns
     -------
     dict[int, tuple[float, float]]
-        robot -> target; no two of them are linked.
+        robot -> target; no two of them are linked or have a map neighbour in common.
 
     Examples
     --------
@@ -95,10 +95,13 @@ def slide_targets(graph: nx.Graph, members: Collection[int], xy: Mapping[int, tu
 
     tree = cKDTree(axis.points)
     moving: dict[int, tuple[float, float]] = {}
+    held: set[int] = set()  # the map neighbours of the robots that move
     for v in sorted((r for r in members if r in xy and dist.get(r, 0.0) > tol), key=lambda r: (-dist[r], r)):
         nbrs = list(sub.neighbors(v)) if v in sub else []
-        if not nbrs or any(n in moving or n not in xy for n in nbrs):
-            continue  # a neighbour moves, or stands where the layout has not placed it yet
+        if not nbrs or any(n in moving or n in held or n not in xy for n in nbrs):
+            # a neighbour moves, shares a link with one that moves, or stands where the
+            # layout has not placed it yet
+            continue
         p = np.asarray(xy[v], dtype=float)
         _, k = tree.query(p)
         to = axis.points[int(k)] - p
@@ -111,6 +114,7 @@ def slide_targets(graph: nx.Graph, members: Collection[int], xy: Mapping[int, tu
             if axis.covered(q)[0] and all(
                     math.dist(q, xy[n]) <= max(math.dist(p, xy[n]), cap) for n in nbrs):
                 moving[v] = (float(q[0]), float(q[1]))
+                held |= set(nbrs)
                 break
             delta *= 0.75
     return moving

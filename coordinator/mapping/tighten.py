@@ -306,7 +306,9 @@ class AxisTightenMixin:
             else:
                 logger.info("axis: the map's β is back to %s", beta)
         self.axis_beta_now = beta
-        if beta != self.axis_beta and self._repair_links(out, nudge=True):
+        if beta == self.axis_beta:
+            self.axis_good_links = {frozenset(e) for e in graph.subgraph(set(self.kept)).edges()}
+        elif self._repair_links(out, nudge=True, links=self.axis_good_links):
             # a map robot that lost one of the map's links homes back onto them first
             # (open-rect seed 2 split in two: β0 = 2)
             self._goto_phase("repairing")

@@ -48,6 +48,7 @@ def test_a_wall_ring_slides_toward_the_axis_and_keeps_its_links() -> None:
         dist = {r: float(d) for r, d in zip(ring, axis.distance([xy[r] for r in ring]))}
         out = slide_targets(g, set(xy), xy, axis, dist, tol=0.5, step=0.25)
         assert not any(g.has_edge(a, b) for a in out for b in out)  # no two neighbours at once
+        assert not any(set(g.neighbors(a)) & set(g.neighbors(b)) for a in out for b in out if a < b)
         for v, q in out.items():
             for n in g.neighbors(v):  # no map link longer than now or 0.85 of the longest
                 assert math.dist(q, xy[n]) <= max(math.dist(xy[v], xy[n]), cap) + 1e-9

@@ -118,3 +118,19 @@ def test_the_nudge_goes_to_the_end_whose_other_links_it_stretches_least() -> Non
     homes = {1: {2: 0.0, 3: 0.3}, 2: {1: math.pi, 4: 0.0}}
     now = {1: {3: 0.3}, 2: {4: 0.0}, 3: {}, 4: {}}
     assert pick_nudges(homes, now, {1, 2, 3, 4}) == {1: (0.0, 2)}
+
+
+def test_only_the_links_given_are_mended() -> None:
+    from coordinator.mapping.repair import pick_nudges
+
+    homes = bearings_of(LATTICE)
+    moved = dict(LATTICE)
+    moved[1] = (LATTICE[1][0] + 0.08, LATTICE[1][1] - 0.03)  # 1 pushed off its link to 0
+    now = bearings_of(moved)
+    assert 0 not in now[1]
+    assert set(pick_repairs(homes, now, set(LATTICE))) == {1}
+    # a link lost before the map's last good state is not one of those given: left alone
+    others = {frozenset((a, b)) for a in LATTICE for b in homes[a] if {a, b} != {0, 1}}
+    assert pick_repairs(homes, now, set(LATTICE), links=others) == {}
+    assert set(pick_repairs(homes, now, set(LATTICE), links=others | {frozenset((0, 1))})) == {1}
+    assert pick_nudges(homes, now, set(LATTICE), links=others) == {}

@@ -13,7 +13,7 @@ the two small rooms of the tests, ``mapping-quick`` (18 robots, 3.6 m × 3 m, on
 ``mapping-loop`` (28 robots, 5 m × 4.5 m, one hole), and prints per run: the §4.2.3
 estimate n ≈ W + βL, robots used, APGVG cycles, deployments, kept robots, robots dropped
 from the map by thinning / free-loop opening / dead-end pruning / the axis phase, the axis
-phase's trips and robots placed, β0/β1 of the Rips
+phase's trips, robots placed and slides, β0/β1 of the Rips
 sub-complex induced by the kept robots at their true positions vs the number of holes of
 the free space, how many of those loops go round holes (the rest go round free floor), the largest distance of a kept
 robot to the true medial axis (in r_v), how many kept robots lie beyond r_v of it (and of
@@ -183,7 +183,7 @@ def run_one(name: str, overrides: dict, max_ticks: int | None, seed: int, progre
         "repairs": summary.get("link_repairs", 0),
         "batches": " ".join(f"{k}:{v}" for k, v in summary.get("trip_batches", {}).items()) or "-",
         "drops": "/".join(str(summary["map_drops"].get(k, 0)) for k in ("thinned", "free_loops", "dead_ends", "axis")),
-        "axis": f"{summary.get('axis_trips', 0)}/{summary.get('axis_placed', 0)}",
+        "axis": f"{summary.get('axis_trips', 0)}/{summary.get('axis_placed', 0)}/{summary.get('axis_slides', 0)}",
         **topo,
     }
 
@@ -214,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(exc))
     register()
     header = ("scenario", "seed", "holes", "W+βL", "hex", "robots", "used", "cycles", "deploy", "kept",
-              "dropped thin/loops/ends/axis", "axis trips/placed", "β0", "β1", "β1 round holes",
+              "dropped thin/loops/ends/axis", "axis trips/placed/slides", "β0", "β1", "β1 round holes",
               "axis/r_v", "kept beyond r_v", "beyond by role", "done", "ticks", "wall s", "link repairs", "trips together:times", "dissertation")
     print(" | ".join(header))
     for name, ov in RUNS:

@@ -193,13 +193,19 @@ class LinkRepairMixin:
             for n, b in bearings.get(r, {}).items():
                 if n in members:
                     home.setdefault(n, b)
-        gone = [r for r in self.link_homes if r not in members]
-        for r in gone:
-            del self.link_homes[r]  # it left the map: a new place, a new record
-        if gone:
-            for home in self.link_homes.values():
-                for r in gone:
-                    home.pop(r, None)  # and the others' links to it went with it
+        # a robot that left the map: a new place, a new record
+        self._forget_homes([r for r in self.link_homes if r not in members])
+
+    def _forget_homes(self, robots: Any) -> None:
+        """Drop the recorded links of ``robots``, theirs and their neighbours' to them."""
+        robots = set(robots)
+        if not robots:
+            return
+        for r in robots:
+            self.link_homes.pop(r, None)
+        for home in self.link_homes.values():
+            for r in robots:
+                home.pop(r, None)
 
     def _repair_links(self, out: Any, nudge: bool = False, links: Any = None) -> bool:
         """Send map robots whose links broke home; True when any went. With ``nudge``, the

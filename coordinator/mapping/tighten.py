@@ -396,10 +396,7 @@ class AxisTightenMixin:
 
     def _rehome(self: Any, robots: set[int], bearings: Mapping[int, Mapping[int, float]]) -> None:
         """Forget the recorded links of ``robots`` and record them anew where they stand."""
-        for r in robots:
-            self.link_homes.pop(r, None)
-            for home in self.link_homes.values():
-                home.pop(r, None)
+        self._forget_homes(robots)
         self._record_homes(bearings)
 
     def _pick_trip(self: Any, graph: nx.Graph, bearings: Mapping[int, Mapping[int, float]], axis: AxisEstimate,

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["AxisEstimate", "estimate_axis", "covered_mask"]
+__all__ = ["AxisEstimate", "estimate_axis", "covered_mask", "touched_cells", "grown_floor"]
 
 XY = Mapping[Hashable, tuple[float, float]]
 
@@ -101,9 +101,93 @@ def covered_mask(triangles: NDArray[np.float64], origin: NDArray[np.float64], sh
     return mask
 
 
+def touched_cells(walls: NDArray[np.float64], origin: NDArray[np.float64], shape: tuple[int, int],
+                  cell: float, radius: float) -> NDArray[np.bool_]:
+    """Raster (as :func:`covered_mask`) of the cells whose centre lies within ``radius`` of
+    one of the (P, 2) points ``walls``.
+
+    >>> m = touched_cells(np.array([[0.5, 0.5]]), np.zeros(2), (4, 4), 0.25, 0.2)
+    >>> int(m.sum()), bool(m[1, 1]), bool(m[0, 0])
+    (4, True, False)
+    """
+    from scipy.spatial import cKDTree
+
+    ci, cj = np.meshgrid(np.arange(shape[0]), np.arange(shape[1]), indexing="ij")
+    centres = np.column_stack([origin[0] + cell * (ci.ravel() + 0.5), origin[1] + cell * (cj.ravel() + 0.5)])
+    d, _ = cKDTree(walls).query(centres, distance_upper_bound=radius)
+    return (d <= radius).reshape(shape)
+
+
+def grown_floor(mask: NDArray[np.bool_], cells: float, pos: Mapping[Hashable, NDArray[np.float64]],
+                edges: Iterable[tuple[Hashable, Hashable]], origin: NDArray[np.float64], cell: float,
+                cut_hops: int) -> NDArray[np.bool_]:
+    """``mask`` grown by ``cells`` cells, except along the middle of a gap whose two sides
+    are floor near places more than ``cut_hops`` links apart in the history.
+
+    A wall thinner than twice the growth (the office's 0.2 m walls between a room and the
+    corridor, robots standing close on both sides) vanishes from a plainly grown raster, and
+    the axis of the merged floor runs along the wall. The two sides' places never saw each
+    other, though: the way from one to the other goes round through a door. A grown cell
+    whose nearest floor cell and a neighbour's nearest floor cell lie on opposite sides of
+    it, near places more than ``cut_hops`` links apart, is left out, so the raster keeps a
+    wall of one or two cells there.
+
+    Two strips of floor 0.6 apart, grown by 0.35 each, with a row of places on each:
+
+    >>> pos = {(i, s): np.array([0.25 * i, 0.6 * s]) for i in range(9) for s in (-1, 1)}
+    >>> edges = [((i, s), (i + 1, s)) for i in range(8) for s in (-1, 1)]
+    >>> m = np.zeros((40, 40), bool); m[:, :14] = True; m[:, 26:] = True  # two strips, 0.6 apart
+    >>> origin = np.array([0.0, -1.0]); cell = 0.05
+    >>> seen = edges + [((i, -1), (i, 1)) for i in range(9)]  # the two rows saw each other
+    >>> plain = grown_floor(m, 7, pos, seen, origin, cell, 3)
+    >>> cut = grown_floor(m, 7, pos, edges, origin, cell, 3)
+    >>> bool(plain[:, 14:26].all()), bool(cut[20, 14:26].all()), int((~cut[20, 14:26]).sum()) <= 2
+    (True, False, True)
+    """
+    from scipy import ndimage
+    from scipy.spatial import cKDTree
+
+    import networkx as nx
+
+    dist, (bx, by) = ndimage.distance_transform_edt(~mask, return_indices=True)
+    grown = mask | (dist <= cells)
+    keys = list(pos)
+    tree = cKDTree(np.array([pos[k] for k in keys]).reshape(-1, 2))
+    graph = nx.Graph()
+    graph.add_nodes_from(keys)
+    graph.add_edges_from((a, b) for a, b in edges if a in pos and b in pos)
+    near: dict[int, set[int]] = {}
+    index = {k: i for i, k in enumerate(keys)}
+
+    def within(i: int) -> set[int]:
+        if i not in near:
+            near[i] = {index[k] for k in nx.single_source_shortest_path_length(graph, keys[i], cutoff=cut_hops)}
+        return near[i]
+
+    ci, cj = np.meshgrid(np.arange(mask.shape[0]), np.arange(mask.shape[1]), indexing="ij")
+    cut = np.zeros_like(mask)
+    band = grown & ~mask
+    for dx, dy in ((1, 0), (0, 1)):
+        sx = np.roll(bx, (-dx, -dy), (0, 1))
+        sy = np.roll(by, (-dx, -dy), (0, 1))
+        nb = np.roll(band, (-dx, -dy), (0, 1))
+        opposite = (bx - ci) * (sx - ci) + (by - cj) * (sy - cj) <= 0
+        cand = band & nb & opposite & ((bx != sx) | (by != sy))
+        if not cand.any():
+            continue
+        a = np.column_stack([origin[0] + cell * (bx[cand] + 0.5), origin[1] + cell * (by[cand] + 0.5)])
+        b = np.column_stack([origin[0] + cell * (sx[cand] + 0.5), origin[1] + cell * (sy[cand] + 0.5)])
+        _, pa = tree.query(a)
+        _, pb = tree.query(b)
+        far = np.array([q not in within(p) for p, q in zip(pa.tolist(), pb.tolist())], dtype=bool)
+        cut[ci[cand][far], cj[cand][far]] = True
+    return grown & ~cut
+
+
 def estimate_axis(xy: XY, edges: Iterable[tuple[Hashable, Hashable]], triangles: Iterable[tuple[Hashable, ...]],
                   grow: float = 0.35, min_clearance: float = 0.3, cell: float = 0.05,
-                  max_side: float = 1.6, min_apart: float = 1.0) -> AxisEstimate:
+                  max_side: float = 1.6, min_apart: float = 1.0, walls: ArrayLike | None = None,
+                  wall_radius: float = 0.2, cut_hops: int = 0) -> AxisEstimate:
     """Medial axis of the covered floor of a placement history (see the module docstring).
 
     Parameters
@@ -119,6 +203,13 @@ def estimate_axis(xy: XY, edges: Iterable[tuple[Hashable, Hashable]], triangles:
     grow, min_clearance, cell : float
         In links: how far the covered floor is grown, the least clearance of an axis cell,
         the raster's cell.
+    cut_hops : int
+        0 = off. Else the growth does not bridge a gap between floor near two places more
+        than this many links apart in the history (:func:`grown_floor`).
+    walls : array_like, optional
+        (P, 2) touch points in the layout frame (a little way into the wall a robot
+        touched, :func:`coordinator.mapping.free_loops.obstacle_points`): a disc of
+        ``wall_radius`` links round each is taken out of the covered floor.
 
     Returns
     -------
@@ -164,8 +255,12 @@ def estimate_axis(xy: XY, edges: Iterable[tuple[Hashable, Hashable]], triangles:
             seg = pos[a] + np.linspace(0.0, 1.0, n)[:, None] * (pos[b] - pos[a])
             ij = np.floor((seg - origin) / size).astype(int)
             mask[ij[:, 0], ij[:, 1]] = True
-    if grow > 0:
+    if grow > 0 and cut_hops > 0:
+        mask = grown_floor(mask, grow / cell, pos, edges, origin, size, cut_hops)
+    elif grow > 0:
         mask = ndimage.binary_dilation(mask, iterations=max(1, int(round(grow / cell))))
+    if walls is not None and wall_radius > 0 and len(np.asarray(walls)):
+        mask &= ~touched_cells(np.asarray(walls, dtype=float).reshape(-1, 2), origin, shape, size, wall_radius * link)
     clearance, (bx, by) = ndimage.distance_transform_edt(mask, return_indices=True)
     ci, cj = np.meshgrid(np.arange(shape[0]), np.arange(shape[1]), indexing="ij")
     axis = np.zeros(shape, dtype=bool)

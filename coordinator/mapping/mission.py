@@ -123,7 +123,12 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
     single links), ``axis_slide`` (0 = off; N: in that phase, once no trip can go, map
     robots estimated more than ``slide_tol`` (0.5) links off the axis step toward it by up
     to ``slide_step`` (0.25) links keeping their map links, each at most N times,
-    :mod:`coordinator.mapping.slide`).
+    :mod:`coordinator.mapping.slide`), ``axis_walls`` (links, 0 = off: the axis estimate
+    takes a disc of this radius round each touch point out of the covered floor, so the
+    wall a robot touched lies where it touched it, not ``grow`` beyond), ``axis_cut``
+    (links, 0 = off: the estimate's growth of the covered floor does not bridge a gap
+    between places more than this many links apart in the history, so a thin wall between
+    a room and the corridor stays a wall, :func:`~coordinator.mapping.axis_estimate.grown_floor`).
 
     Options measured and left off (figures in docs/mapping-rounds.md): ``hold_points`` (obstacle
     points a free robot's leaving must take out of every loop before it is held, 2),
@@ -279,6 +284,8 @@ class MappingMission(AxisTightenMixin, TripsMixin, LinkRepairMixin, PlaceHistory
         self.axis_slide = int(m.get("axis_slide", 0))
         self.slide_tol = float(m.get("slide_tol", 0.5))
         self.slide_step = float(m.get("slide_step", 0.25))
+        self.axis_walls = float(m.get("axis_walls", 0.0))
+        self.axis_cut = int(m.get("axis_cut", 0))
         self.axis_slid: Counter[int] = Counter()  # robot -> slides so far
         self.axis_sliding: set[int] = set()  # robots that slid since the last plan
         self.axis_slide_refs: dict[int, tuple[int, ...]] = {}  # their map neighbours as they went

@@ -258,7 +258,10 @@ class AxisTightenMixin:
         key = self.places.size()
         if self._axis_key != key:
             history, lay = self._layout()
-            self._axis_cache = (estimate_axis(lay, history.edges(), graph_triangles(history)), lay)
+            ev = self._evidence() if self.axis_walls > 0 else None
+            walls = ev[1] if ev is not None else None
+            self._axis_cache = (estimate_axis(lay, history.edges(), graph_triangles(history), walls=walls,
+                                              wall_radius=self.axis_walls, cut_hops=self.axis_cut), lay)
             self._axis_key = key
         return self._axis_cache
 

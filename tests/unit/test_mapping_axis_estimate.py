@@ -77,3 +77,57 @@ def test_covered_mask_is_the_union_of_triangles() -> None:
 def test_no_triangles_no_axis() -> None:
     est = estimate_axis({0: (0.0, 0.0), 1: (1.0, 0.0)}, [(0, 1)], [])
     assert len(est.points) == 0 and np.isinf(est.distance([[0.5, 0.0]])[0])
+
+
+def _room_and_corridor(gap: float = 0.15, spacing: float = 0.85):
+    """A 6 m x 4.4 m room under a corridor 1.9 m wide, parted by a 0.2 m wall with a 1 m
+    door (the office's rooms), places on a hex lattice and in a row along both sides of
+    the wall, ``gap`` off the walls, linked within 1 m by line of sight."""
+    from shapely.geometry import box
+
+    from swarm_maps.model import WorldMap
+
+    free = box(0, 0, 6, 6.5).difference(box(0, 4.4, 2.5, 4.6)).difference(box(3.5, 4.4, 6, 4.6))
+    world_map = WorldMap.from_polygon("room-corridor", free, {"source": (3, 5.5), "base": (3, 6)})
+    poly = world_map.polygon
+    pts: list[tuple[float, float]] = []
+    for row, y in enumerate(np.arange(gap, 6.5, spacing * math.sqrt(3) / 2)):
+        for x in np.arange(gap + (row % 2) * spacing / 2, 6, spacing):
+            if poly.contains(Point(x, y)) and poly.boundary.distance(Point(x, y)) >= gap:
+                pts.append((float(x), float(y)))
+    for x in np.arange(0.3, 6, 0.6):
+        for y in (4.4 - gap, 4.6 + gap):
+            if poly.boundary.distance(Point(x, y)) >= gap - 1e-9 and min(math.dist((x, y), q) for q in pts) > 0.3:
+                pts.append((float(x), float(y)))
+    graph = nx.Graph()
+    graph.add_nodes_from(range(len(pts)))
+    for a, b in itertools.combinations(range(len(pts)), 2):
+        if math.dist(pts[a], pts[b]) < 1.0 and poly.covers(LineString([pts[a], pts[b]])):
+            graph.add_edge(a, b)
+    return world_map, np.array(pts), graph
+
+
+def test_a_thin_wall_stays_a_wall_with_the_cut() -> None:
+    # Robots 0.15 m off both sides of a 0.2 m wall: the covered floor grown by 0.35 links
+    # closes over the wall, and the plain estimate's distances hardly follow the truth's
+    # (the axis of the merged floor runs where the wall is). Cutting the growth between
+    # places far apart in the history keeps the wall (mapping-office, Round 13).
+    world_map, pts, graph = _room_and_corridor()
+    lay = _similarity(pts)
+    truth = medial_axis(world_map).distance(pts)
+    xy = {k: tuple(lay[k]) for k in graph}
+    corr = {}
+    for hops in (0, 3):
+        est = estimate_axis(xy, graph.edges(), graph_triangles(graph), cut_hops=hops)
+        corr[hops] = float(np.corrcoef(est.distance(lay[list(graph)]) * est.link / 1.7, truth[list(graph)])[0, 1])
+    assert corr[3] > 0.7 and corr[3] > corr[0] + 0.3, corr
+
+
+@pytest.mark.parametrize("name", ["simple-entrance", "structured"])
+def test_the_cut_leaves_thick_obstacles_alone(name: str) -> None:
+    # where no wall is thin, the cut changes little: the estimate still follows the truth
+    world_map, pts, graph = _history(name)
+    xy = {k: tuple(pts[k]) for k in graph}
+    est = estimate_axis(xy, graph.edges(), graph_triangles(graph), cut_hops=3)
+    d = medial_axis(world_map).distance(est.points)
+    assert np.median(d) < 0.2 and np.percentile(d, 90) < 0.5, (np.median(d), np.percentile(d, 90))

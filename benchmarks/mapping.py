@@ -64,17 +64,6 @@ def register() -> None:
     BEHAVIOURS.setdefault("mapping", "swarm_agents.behaviours.mapping:MappingBehaviour")
 
 
-def medial_axis_samples(poly, step: float = 0.05, clearance: float = 0.2) -> np.ndarray:
-    """Voronoi vertices of dense boundary samples that lie inside, away from the walls."""
-    from scipy.spatial import Voronoi
-    from shapely.geometry import Point
-
-    rings = [poly.exterior, *poly.interiors]
-    pts = np.array([r.interpolate(t).coords[0] for r in rings for t in np.arange(0.0, r.length, step)])
-    vor = Voronoi(pts)
-    return np.array([v for v in vor.vertices if poly.contains(Point(v)) and poly.boundary.distance(Point(v)) > clearance])
-
-
 def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: float,
                   roles: dict[str, str] | None = None) -> dict[str, Any]:
     """β0, β1 of the kept robots' Rips sub-complex (true positions, line of sight), their
@@ -93,7 +82,10 @@ def kept_topology(world_map, xy: dict[int, np.ndarray], kept: list[int], r_v: fl
     tri = [frozenset(c) for c in nx.enumerate_all_cliques(graph) if len(c) == 3]
     beta0 = nx.number_connected_components(graph) if kept else 0
     beta1 = z2_beta1(set(graph), [frozenset(e) for e in graph.edges()], tri) if kept else 0
-    axis = medial_axis_samples(poly)
+    from world_server.truth.medial_axis import medial_axis
+
+    # the judge's ground truth (world_server/judges.py), so the table and result.json agree
+    axis = medial_axis(world_map).points
     dist = [float(np.min(np.hypot(*(axis - xy[r]).T))) for r in kept]
     far = max(dist, default=0.0)
     from world_server.truth.holes import hole_loops, hole_points

@@ -99,6 +99,30 @@ def test_medial_axis_goes_around_an_obstacle() -> None:
     assert np.all(ax.radius > 0)
 
 
+def test_medial_axis_runs_through_a_door() -> None:
+    # A room under a corridor, parted by a 0.2 m wall with a 1 m door (x 2.5..3.5, y
+    # 4.4..4.6). Every point of the door's centre line below the door has the two jamb
+    # corners as its nearest boundary points: one long Voronoi ridge with no vertex
+    # inside, so the axis must be sampled along ridges, not only at vertices (it was not
+    # before Round 13: the truth's axis did not go through any door of mapping-office).
+    from shapely.geometry import box
+
+    free = box(0, 0, 6, 6.5).difference(box(0, 4.4, 2.5, 4.6)).difference(box(3.5, 4.4, 6, 4.6))
+    m = WorldMap.from_polygon("room-corridor", free, {})
+    ax = medial_axis(m)
+    # in the passage, and up to half the door's width beyond each face (object angle
+    # ≥ π/2 from the jamb corners) ...
+    d = ax.distance([[3.0, 4.5], [3.0, 4.0], [3.0, 5.0], [3.0, 3.95]])
+    assert np.all(d < 0.05), d
+    # ... but not further on the centre line, where the corners subtend less than π/2:
+    # there the nearest axis point is the stub's end or the room's own axis
+    far = ax.distance([[3.0, 3.4]])[0]
+    assert far > 0.3, far
+    # and the ridges between neighbouring samples of one wall add nothing along the walls
+    wall = (ax.points[:, 1] > 1.0) & (ax.points[:, 1] < 4.0) & (ax.points[:, 0] < 0.3)
+    assert not wall.any(), ax.points[wall]
+
+
 def corridor() -> WorldMap:
     return WorldMap("c", ((0, 0), (8, 0), (8, 1), (0, 1)), (), {"source": (0.5, 0.5)})
 

@@ -8,8 +8,13 @@ points, so "its robots lie near the true medial axis" (DESIGN §9) is measured w
 Method: sample the walls every ``spacing`` metres, take the Voronoi diagram of the samples and
 keep the Voronoi vertices that lie in free space and whose generating samples a, b are seen
 from the vertex v under an angle ∠avb ≥ ``min_angle`` (the "object angle" filter, which drops
-the spurious ridges between neighbouring samples of one wall). Vertices are then thinned to one
-per ``spacing``.
+the spurious ridges between neighbouring samples of one wall). A ridge between two samples
+far apart can be long with no vertex inside it: below a door in a thin wall the two jamb
+corners are the nearest boundary points of every point on the door's centre line, and the
+axis there is one ridge from the passage to the middle of the room. So each ridge is also
+sampled every ``spacing`` along the part that passes the filter (the points of the bisector
+of a, b within |ab|/2 · cot(min_angle/2) of their midpoint) and has at least ``spacing`` of
+clearance. Points are then thinned to one per ``spacing``.
 
 >>> from swarm_maps.catalogue import CATALOGUE
 >>> ax = medial_axis(CATALOGUE["open-rect"][0](width=4.0, height=2.0), spacing=0.05)
@@ -58,6 +63,37 @@ class MedialAxis:
         return np.asarray(d, dtype=float)
 
 
+def _ridge_points(v1: NDArray[np.float64], v2: NDArray[np.float64], a: NDArray[np.float64],
+                  b: NDArray[np.float64], spacing: float, min_angle: float) -> NDArray[np.float64]:
+    """Points every ``spacing`` along each Voronoi ridge v1–v2 of samples a, b, on the part
+    where a and b are seen under at least ``min_angle`` (within |ab|/2·cot(min_angle/2) of
+    the midpoint of ab along the bisector).
+
+    >>> _ridge_points(np.array([[0.0, -5.0]]), np.array([[0.0, 5.0]]), np.array([[-1.0, 0.0]]),
+    ...               np.array([[1.0, 0.0]]), 0.5, np.pi / 2)[:, 1].tolist()
+    [-1.0, -0.5, 0.0, 0.5, 1.0]
+    """
+    mid = (a + b) / 2
+    half = np.hypot(*(b - a).T) / 2 / np.tan(min_angle / 2)
+    d = v2 - v1
+    length = np.hypot(*d.T)
+    ok = length > 1e-12
+    u = np.zeros_like(d)
+    u[ok] = d[ok] / length[ok, None]
+    # the ridge runs along the bisector: its parameter s (from v1) of the midpoint
+    s_mid = np.einsum("ij,ij->i", mid - v1, u)
+    lo = np.maximum(0.0, s_mid - half)
+    hi = np.minimum(length, s_mid + half)
+    n = np.where(ok & (hi >= lo), np.floor((hi - lo) / spacing).astype(int) + 1, 0)
+    n = np.minimum(n, 10_000)
+    if not n.sum():
+        return np.zeros((0, 2))
+    ridge = np.repeat(np.arange(len(n)), n)
+    step = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    t = lo[ridge] + spacing * step
+    return v1[ridge] + t[:, None] * u[ridge]
+
+
 def medial_axis(world_map: WorldMap, spacing: float = 0.05, min_angle: float = np.pi / 2) -> MedialAxis:
     """Sample the medial axis of ``world_map``'s free space (see module doc).
 
@@ -85,6 +121,11 @@ def medial_axis(world_map: WorldMap, spacing: float = 0.05, min_angle: float = n
     idx = np.unique(cand_v[keep])
     pts = vor.vertices[idx]
     pts = pts[world_map.contains(pts)]
+    along = _ridge_points(vor.vertices[verts[:, 0]], vor.vertices[verts[:, 1]], a, b, spacing, min_angle)
+    if len(along):
+        along = along[world_map.contains(along)]
+        along = along[world_map.clearance(along) >= spacing]
+        pts = np.vstack([pts, along])
     if len(pts) == 0:
         return MedialAxis(np.zeros((0, 2)), np.zeros(0))
     # thin to one point per spacing (grid snapping keeps it deterministic)

@@ -25,7 +25,11 @@ Lengths are in units of the layout's median link (the layout is only defined up 
 On mapping-simple seed 1 the estimated axis points lie 0.11 m from the true axis (median,
 0.46 m at the 90th percentile), and the estimated distance of the 82 kept robots to it
 correlates 0.95 with the true one; every kept robot truly beyond r_v is estimated beyond
-0.8 links. Bearings and touch only: the coordinator still never sees a position.
+0.8 links. On mapping-office the plain growth closes over the 0.2 m walls between the
+rooms and the corridor (robots stand close on both sides) and the correlation is 0.46;
+with the growth cut between places more than 3 links apart in the history
+(``cut_hops``, :func:`grown_floor`) it is 0.70. Bearings and touch only: the coordinator
+still never sees a position.
 """
 
 from __future__ import annotations
